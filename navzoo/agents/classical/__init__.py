@@ -1,0 +1,5 @@
+"""Non-learning baselines with the SB3 ``predict(obs, state, episode_start, deterministic)`` call."""
+
+from navzoo.agents.classical.go_to_goal import GapFollowingGoToGoal
+
+__all__ = ["GapFollowingGoToGoal"]

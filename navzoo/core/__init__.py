@@ -1,0 +1,1 @@
+"""Small shared maths: angles, ray casting, geometry, validated configs."""

@@ -1,0 +1,160 @@
+"""DynamicObstacleNav-v0: the single-world Gymnasium environment."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from navzoo.core.config import build_config
+from navzoo.envs.nav2d.config import NavConfig
+from navzoo.envs.nav2d.engine import NavEngine
+from navzoo.envs.nav2d.spaces import action_space, observation_layout, observation_space
+
+__all__ = ["DynamicObstacleNavEnv", "check_action"]
+
+
+def check_action(action, batch: int) -> np.ndarray:
+    """Actions as a (batch, 2) float64 array clipped to [-1, 1]; NaN/inf raise ``ValueError``."""
+    a = np.asarray(action, dtype=np.float64)
+    if a.size != batch * 2:
+        raise ValueError(f"action has shape {a.shape}; expected {(2,) if batch == 1 else (batch, 2)}")
+    a = a.reshape(batch, 2)
+    if not np.isfinite(a).all():
+        raise ValueError(f"action contains NaN or inf: {action!r}")
+    return np.minimum(np.maximum(a, -1.0), 1.0)
+
+
+class DynamicObstacleNavEnv(gym.Env):
+    """
+    ## Description
+    A differential-drive robot with a 360 deg laser scanner drives to a goal in a walled
+    arena (10 m x 10 m by default) among moving disc obstacles, as in "DRL navigation
+    among dynamic obstacles with risk perception and path selection" (``spec/nav_risk.md``).
+    Obstacles move by a ``linear``, ``random_waypoint`` or ``social_force`` model; optional
+    static boxes and poles add static structure (poles are point landmarks for SLAM).
+    The engine is batched numpy (``NavEngine``) with a numba ray caster; the native vector
+    env (``gym.make_vec``) steps many worlds in one set of array operations.
+
+    ## Action Space
+    ``Box(-1, 1, (2,), float32)``:
+
+    | index | action | mapping |
+    |---|---|---|
+    | 0 | linear speed | v = v_min + (a + 1) / 2 (v_max - v_min), default [0, 0.5] m/s |
+    | 1 | angular speed | w = a w_max, default [-1.5, 1.5] rad/s |
+
+    Actions outside the box are clipped; NaN or inf raises ``ValueError``. The change of
+    (v, w) per step is bounded by ``a_max dt`` and ``alpha_max dt``.
+
+    ## Observation Space
+    ``observation_type="flat"`` (default), ``Box((num_sectors + 5,), float32)``: laser
+    sectors (36 min-pooled sectors of 180 beams, / range), distance to goal, sin and cos of
+    the heading error, executed (v, w) normalised; see ``navzoo.envs.nav2d.spaces`` for the
+    index table. ``observation_type="dict"``: ``scan`` (all beams), ``goal``, ``velocity``.
+
+    ## Rewards
+    Eq. 6 of the paper, every weight a config value: +200 on reaching the goal, -200 on a
+    collision, +1 when the distance to goal decreased, +1 when the heading error decreased
+    (or is within 10 deg), -1 when spinning in place or reversing, -0.5 |delta command|
+    (smoothness), and a time cost of -2 per step.
+
+    ## Starting State
+    Start, goal (at least ``min_goal_distance`` = 4 m apart), poles and obstacles are drawn
+    uniformly without overlap; obstacles keep ``spawn_clearance`` = 1 m from the start.
+    The robot starts at rest with a uniform heading.
+
+    ## Episode End
+    ``terminated`` when the goal is within ``goal_tolerance`` (0.3 m, ``is_success``) or the
+    robot touches an obstacle, a wall, a box or a pole (``collision``; obstacle contact is
+    checked along the relative motion within the step, not only at its end).
+    ``truncated`` after ``max_episode_steps`` (500 by default, 50 s) with
+    ``info["timeout"]``.
+
+    ``info`` at every step: ``is_success``, ``collision``, ``timeout``, ``time`` (s),
+    ``min_obstacle_dist`` (gap between robot and nearest obstacle boundary, m, inf without
+    obstacles), ``min_ttc`` (time to contact at current velocities, s, inf if none),
+    ``path_length`` (m); with ``oracle_info=True`` also ``obstacle_states`` (M, 5) =
+    (x, y, vx, vy, radius), ``robot_pose``, ``robot_velocity``, ``goal_position``,
+    ``poles`` and ``boxes`` in the world frame.
+
+    ## Arguments
+    ```python
+    import gymnasium as gym
+    import navzoo
+    env = gym.make("DynamicObstacleNav-v0", num_obstacles=14, obstacle_speed=1.5,
+                   obstacle_motion="social_force", render_mode="rgb_array")
+    venv = gym.make_vec("DynamicObstacleNav-v0", num_envs=64)  # native batched engine
+    ```
+    Every field of ``NavConfig`` is a keyword (``navzoo.core.config.describe(NavConfig)``
+    lists them); unknown keys and out-of-range values raise ``ValueError``.
+    ``env.unwrapped.config`` holds the effective values.
+
+    ## Version History
+    * v0: initial release.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode={render_mode!r} is not one of {self.metadata['render_modes']}")
+        self.config: NavConfig = build_config(NavConfig, kwargs)
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.config.dt))}
+        self.action_space = action_space()
+        self.observation_space = observation_space(self.config)
+        self.observation_layout = observation_layout(self.config)
+        self._engine = NavEngine(self.config, 1)
+
+    @property
+    def engine(self) -> NavEngine:
+        """The underlying one-world engine (read-only use, e.g. for planners and tests)."""
+        return self._engine
+
+    def _time_limit(self) -> int | None:
+        return None if self.spec is None else self.spec.max_episode_steps
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._engine.reset_world(0, self.np_random)
+        return self._observation(), self._info(False, False, False)
+
+    def step(self, action):
+        a = check_action(action, 1)
+        reward, success, collision, _ = self._engine.step(a, (self.np_random,))
+        success, collision = bool(success[0]), bool(collision[0])
+        terminated = success or collision
+        limit = self._time_limit()
+        timeout = not terminated and limit is not None and int(self._engine.steps[0]) >= limit
+        return self._observation(), float(reward[0]), terminated, timeout, self._info(success, collision, timeout)
+
+    def _observation(self):
+        obs = self._engine.observation(self.config.observation_type)
+        if isinstance(obs, dict):
+            return {k: v[0] for k, v in obs.items()}
+        return obs[0]
+
+    def _info(self, success: bool, collision: bool, timeout: bool) -> dict:
+        e = self._engine
+        gap, ttc = e.clearance()
+        info = {
+            "is_success": success,
+            "collision": collision,
+            "timeout": timeout,
+            "time": float(e.steps[0]) * self.config.dt,
+            "min_obstacle_dist": float(gap[0]),
+            "min_ttc": float(ttc[0]),
+            "path_length": float(e.path_length[0]),
+        }
+        if self.config.oracle_info:
+            info.update(e.oracle(0))
+        return info
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            from navzoo.envs.nav2d.render import render_world
+
+            return render_world(self._engine, 0)
+        return None

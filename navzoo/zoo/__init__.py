@@ -1,0 +1,1 @@
+"""Entry points: the demo now; hydra train / evaluate / leaderboard later."""
