@@ -36,6 +36,7 @@ class NavConfig:
     spawn_clearance: float = bounded(1.0, 0.0, 10.0, "free gap between the robot start and any obstacle (m)")
     min_goal_distance: float = bounded(4.0, 0.0, 100.0, "minimum start-goal distance (m)")
     goal_tolerance: float = bounded(0.3, 0.01, 5.0, "goal reached when closer than this (m)")
+    max_steps: int = bounded(500, 1, 1_000_000, "time limit in control steps; the env truncates with info['timeout']")
     # robot
     robot_radius: float = bounded(0.2, 0.05, 2.0, "robot disc radius (m)")
     v_max: float = bounded(0.5, 0.01, 10.0, "maximum linear speed (m/s)")
@@ -74,6 +75,12 @@ class NavConfig:
         lo, hi = self.box_size
         if lo > hi:
             raise ValueError(f"box_size={self.box_size!r} must be (low, high) with low <= high")
+        passage = max(0.6, 2.0 * self.obstacle_radius[1] + 0.1, 2.0 * self.robot_radius + 0.1)
+        if self.num_static_boxes and self.box_size[1] + 2.0 * passage > self.arena_size:
+            raise ValueError(
+                f"box_size={self.box_size!r} is too large for arena_size={self.arena_size} "
+                f"(needs box_size[1] + {2 * passage:.2f} <= arena_size)"
+            )
         if self.v_min < -self.v_max:
             raise ValueError(f"v_min={self.v_min} must be >= -v_max={-self.v_max}")
         if self.n_beams % self.num_sectors:
@@ -87,8 +94,8 @@ class NavConfig:
         # a crowded arena cannot be spawned: fail here rather than loop at reset
         free = (self.arena_size - 1.0) ** 2
         used = (
-            self.num_obstacles * math.pi * (self.obstacle_radius[1] + 0.1) ** 2 * 4
-            + self.num_static_boxes * (self.box_size[1] + 0.5) ** 2
+            self.num_obstacles * math.pi * (self.obstacle_radius[1] + 0.1) ** 2 * 2
+            + self.num_static_boxes * (self.box_size[1] + 2 * self.obstacle_radius[1] + 0.2) ** 2
             + self.num_poles * math.pi * (self.pole_radius + 0.3) ** 2
         )
         if used > 0.6 * free:

@@ -69,8 +69,10 @@ class DynamicObstacleNavEnv(gym.Env):
     ``terminated`` when the goal is within ``goal_tolerance`` (0.3 m, ``is_success``) or the
     robot touches an obstacle, a wall, a box or a pole (``collision``; obstacle contact is
     checked along the relative motion within the step, not only at its end).
-    ``truncated`` after ``max_episode_steps`` (500 by default, 50 s) with
-    ``info["timeout"]``.
+    ``truncated`` after ``max_steps`` control steps (500 by default, 50 s) with
+    ``info["timeout"]``. The env owns its time limit so that ``info["timeout"]`` is
+    always right: set it with ``max_steps=...``, not with ``gym.make``'s
+    ``max_episode_steps`` (an extra ``TimeLimit`` on top would truncate without it).
 
     ``info`` at every step: ``is_success``, ``collision``, ``timeout``, ``time`` (s),
     ``min_obstacle_dist`` (gap between robot and nearest obstacle boundary, m, inf without
@@ -113,9 +115,6 @@ class DynamicObstacleNavEnv(gym.Env):
         """The underlying one-world engine (read-only use, e.g. for planners and tests)."""
         return self._engine
 
-    def _time_limit(self) -> int | None:
-        return None if self.spec is None else self.spec.max_episode_steps
-
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         self._engine.reset_world(0, self.np_random)
@@ -126,8 +125,7 @@ class DynamicObstacleNavEnv(gym.Env):
         reward, success, collision, _ = self._engine.step(a, (self.np_random,))
         success, collision = bool(success[0]), bool(collision[0])
         terminated = success or collision
-        limit = self._time_limit()
-        timeout = not terminated and limit is not None and int(self._engine.steps[0]) >= limit
+        timeout = not terminated and int(self._engine.steps[0]) >= self.config.max_steps
         return self._observation(), float(reward[0]), terminated, timeout, self._info(success, collision, timeout)
 
     def _observation(self):

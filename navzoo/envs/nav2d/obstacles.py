@@ -61,15 +61,9 @@ def _social_acceleration(pos, vel, radius, desired, robot_pos, cfg):
 def contain(pos, vel, radius, arena_size, boxes, poles, pole_radius):
     """Reflect discs off the walls, the boxes (B, K, 4) and the poles (B, P, 2).
 
-    Returns new (pos, vel) arrays; the inputs are left untouched.
+    Returns new (pos, vel) arrays; the inputs are left untouched. Discs are pushed out of
+    boxes and poles along the contact normal (velocity mirrored if moving inward).
     """
-    lo = radius[..., None]
-    hi = arena_size - lo
-    below, above = pos < lo, pos > hi
-    pos = np.where(below, 2.0 * lo - pos, np.where(above, 2.0 * hi - pos, pos))
-    pos = np.minimum(np.maximum(pos, lo), hi)
-    speed = np.abs(vel)
-    vel = np.where(below, speed, np.where(above, -speed, vel))
     if boxes.shape[1]:
         dist, normal = point_box_distance(pos, boxes[:, None])  # (B, M, K)
         depth = np.maximum(radius[..., None] - dist, 0.0)
@@ -82,6 +76,14 @@ def contain(pos, vel, radius, arena_size, boxes, poles, pole_radius):
         pos = pos + (depth[..., None] * normal).sum(2)
         vn = np.minimum((vel[:, :, None, :] * normal).sum(-1), 0.0) * (depth > 0)
         vel = vel - 2.0 * (vn[..., None] * normal).sum(2)
+    # walls last: they are hard limits even where a box squeezes a disc against them
+    lo = radius[..., None]
+    hi = arena_size - lo
+    below, above = pos < lo, pos > hi
+    pos = np.where(below, 2.0 * lo - pos, np.where(above, 2.0 * hi - pos, pos))
+    pos = np.minimum(np.maximum(pos, lo), hi)
+    speed = np.abs(vel)
+    vel = np.where(below, speed, np.where(above, -speed, vel))
     return pos, vel
 
 

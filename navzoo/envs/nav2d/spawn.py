@@ -2,7 +2,7 @@
 
 Objects are placed in that order by rejection sampling: candidates are drawn in batches
 of 16 from the world's generator and the first one that keeps every required gap to the
-walls and to what is already placed is taken. Gaps: obstacles keep ``spawn_clearance``
+walls (boxes keep a passage wider than any disc to walls and each other) and to what is already placed is taken. Gaps: obstacles keep ``spawn_clearance``
 (plus both radii) from the robot start, 0.5 m from the goal and 0.1 m from each other and
 from static structure; the goal keeps the robot's radius + 0.1 m from boxes and is at least
 ``min_goal_distance`` from the start.
@@ -61,12 +61,13 @@ def _sample_point(rng, what, margin, arena, centers, min_dist, boxes, box_gap, e
 def _sample_boxes(rng, cfg):
     boxes = np.zeros((cfg.num_static_boxes, 4))
     lo, hi = cfg.box_size
+    # passages between boxes and walls stay wider than any obstacle and the robot
+    gap = max(0.6, 2.0 * cfg.obstacle_radius[1] + 0.1, 2.0 * cfg.robot_radius + 0.1)
     for k in range(cfg.num_static_boxes):
         for _ in range(_MAX_BATCHES):
             size = rng.uniform(lo, hi, size=2)
-            corner = rng.uniform(0.5, cfg.arena_size - 0.5 - size, size=2)
+            corner = rng.uniform(gap, cfg.arena_size - gap - size, size=2)
             box = np.concatenate([corner, corner + size])
-            gap = 0.6  # leaves a passage wider than the robot between boxes
             others = boxes[:k]
             if not len(others) or (
                 (box[0] > others[:, 2] + gap)

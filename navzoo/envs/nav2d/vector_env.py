@@ -35,7 +35,7 @@ class DynamicObstacleNavVectorEnv(VectorEnv):
     def __init__(
         self,
         num_envs: int = 1,
-        max_episode_steps: int | None = 500,
+        max_episode_steps: int | None = None,
         render_mode: str | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         **kwargs: Any,
@@ -50,9 +50,10 @@ class DynamicObstacleNavVectorEnv(VectorEnv):
         mode = AutoresetMode(autoreset_mode)
         if mode == AutoresetMode.DISABLED:
             raise ValueError("autoreset_mode='Disabled' is not supported; use NextStep or SameStep")
+        if max_episode_steps is not None:  # gym.make_vec's name for the time limit
+            kwargs = {**kwargs, "max_steps": max_episode_steps}
         self.config: NavConfig = build_config(NavConfig, kwargs)
         self.num_envs = int(num_envs)
-        self.max_episode_steps = max_episode_steps
         self.render_mode = render_mode
         self.autoreset_mode = mode
         self.metadata = {"render_modes": ["rgb_array"], "render_fps": int(round(1 / self.config.dt)),
@@ -93,9 +94,7 @@ class DynamicObstacleNavVectorEnv(VectorEnv):
         active = ~self._needs_reset
         reward, success, collision, _ = e.step(a, self._rngs, active)
         terminated = success | collision
-        truncated = np.zeros_like(terminated)
-        if self.max_episode_steps:
-            truncated = ~terminated & (e.steps >= self.max_episode_steps)
+        truncated = ~terminated & (e.steps >= self.config.max_steps)
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             for i in np.flatnonzero(~active):
                 e.reset_world(int(i), self._rngs[i])

@@ -1,0 +1,53 @@
+"""Smoke test of benchmarks/throughput.py: a --quick run writes a complete JSON file and table."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+SCRIPT = Path(__file__).resolve().parent.parent / "benchmarks" / "throughput.py"
+
+
+def load_script():
+    """Import benchmarks/throughput.py as a module (benchmarks is not a package)."""
+    spec = importlib.util.spec_from_file_location("navzoo_benchmark_throughput", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def is_positive_float(x) -> bool:
+    return isinstance(x, float) and math.isfinite(x) and x > 0
+
+
+def test_quick_run_writes_results(tmp_path, capsys):
+    bench = load_script()
+    out = tmp_path / "t.json"
+    result = bench.main(["--quick", "--no-peer", "--out", str(out)])
+
+    assert out.is_file()
+    data = json.loads(out.read_text(encoding="utf-8"))
+    assert is_positive_float(data["single"]["median"])
+    assert len(data["single"]["steps_per_s"]) == 2
+    assert all(is_positive_float(x) for x in data["single"]["steps_per_s"])
+
+    assert set(data["vector"]) == {"8"}
+    vec = data["vector"]["8"]
+    assert vec["num_envs"] == 8
+    assert is_positive_float(vec["median"])
+    assert all(is_positive_float(x) for x in vec["steps_per_s"])
+
+    assert data["peer"].get("skipped")
+    assert data["ratio_single_over_peer"] is None
+    for key in ("platform", "python", "cpu_count", "numpy", "gymnasium"):
+        assert key in data["machine"]
+    assert data["argv"] == ["--quick", "--no-peer", "--out", str(out)]
+    assert data["timestamp"]
+
+    printed = capsys.readouterr().out
+    for table in (printed, data["table"], result["table"]):
+        assert "navzoo single" in table
+        assert "navzoo vector B=8" in table
+        assert "median steps/s" in table
