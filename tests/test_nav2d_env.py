@@ -146,7 +146,7 @@ def test_goal_reached_gives_success_and_reward():
 def test_timeout_truncates_with_info():
     env = gym.make(ID, num_obstacles=0, max_steps=7)
     env.reset(seed=0)
-    for k in range(7):
+    for _ in range(7):
         _, _, terminated, truncated, info = env.step(np.array([-1.0, 0.0], dtype=np.float32))
     assert truncated and not terminated and info["timeout"]
     assert info["time"] == pytest.approx(0.7)

@@ -2,10 +2,11 @@
 
 Objects are placed in that order by rejection sampling: candidates are drawn in batches
 of 16 from the world's generator and the first one that keeps every required gap to the
-walls (boxes keep a passage wider than any disc to walls and each other) and to what is already placed is taken. Gaps: obstacles keep ``spawn_clearance``
-(plus both radii) from the robot start, 0.5 m from the goal and 0.1 m from each other and
-from static structure; the goal keeps the robot's radius + 0.1 m from boxes and is at least
-``min_goal_distance`` from the start.
+walls and to what is already placed is taken. Boxes keep a passage wider than any disc
+to the walls and to each other. Obstacles keep ``spawn_clearance`` (plus both radii) from
+the robot start, 0.5 m from the goal and 0.1 m from each other and from static structure;
+the goal keeps the robot's radius + 0.1 m from boxes and is at least ``min_goal_distance``
+from the start.
 """
 
 from __future__ import annotations
