@@ -51,3 +51,5 @@ def test_quick_run_writes_results(tmp_path, capsys):
         assert "navzoo single" in table
         assert "navzoo vector B=8" in table
         assert "median steps/s" in table
+    md = out.with_suffix(".md")
+    assert md.is_file() and "navzoo single" in md.read_text(encoding="utf-8")

@@ -162,7 +162,7 @@ if HAVE_NUMBA:
 def cast_rays_numba(origins, headings, offsets, discs, segments, max_range: float) -> np.ndarray:
     """Compiled implementation with range culling; same contract as ``cast_rays_numpy``."""
     if not HAVE_NUMBA:
-        raise RuntimeError("laser_backend='numba' needs the numba package; install it or use 'numpy'")
+        raise RuntimeError("backend='numba' needs the numba package; install it or use 'numpy'")
     origins, headings, offsets, discs, segments = _check(origins, headings, offsets, discs, segments)
     heading_cs = np.stack([np.cos(headings), np.sin(headings)], -1)
     offset_cs = np.stack([np.cos(offsets), np.sin(offsets)], -1)

@@ -49,7 +49,7 @@ class NavConfig:
     n_beams: int = bounded(180, 4, 2048, "laser beams over 360 deg")
     laser_range: float = bounded(3.5, 0.1, 100.0, "laser maximum range (m)")
     laser_noise: float = bounded(0.01, 0.0, 1.0, "laser range noise sigma (m)")
-    laser_backend: str = choice("numba", ("numba", "numpy"), "ray-casting implementation")
+    backend: str = choice("numba", ("numba", "numpy"), "hot-kernel implementation (laser, robot-obstacle relations)")
     # observation
     observation_type: str = choice("flat", ("flat", "dict"), "flat Box or Dict observation")
     num_sectors: int = bounded(36, 1, 2048, "laser sectors (min-pooled) in the flat observation")

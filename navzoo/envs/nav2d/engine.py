@@ -18,10 +18,11 @@ from __future__ import annotations
 import numpy as np
 
 from navzoo.core.angles import wrap_angle
-from navzoo.core.geometry import point_box_distance, segment_min_distance, time_to_contact
+from navzoo.core.geometry import point_box_distance
 from navzoo.core.raycast import box_segments
 from navzoo.envs.nav2d.lidar import beam_offsets, noisy_scan, pool_sectors
 from navzoo.envs.nav2d.obstacles import step_obstacles
+from navzoo.envs.nav2d.relations import relations
 from navzoo.envs.nav2d.reward import reward_terms
 from navzoo.envs.nav2d.robot import action_to_twist, integrate_unicycle, limit_twist
 from navzoo.envs.nav2d.spawn import spawn_world
@@ -62,6 +63,8 @@ class NavEngine:
         self.dtg = np.zeros(b)
         self.heading_err = np.zeros(b)
         self.path_length = np.zeros(b)
+        self.min_gap = np.full(b, np.inf)  # min_obstacle_dist, refreshed every step
+        self.min_ttc = np.full(b, np.inf)
         self._world_idx = np.arange(b)
         self._noise_block = np.zeros((_BLOCK, b, n))  # time-major: one row per step
         self._uniform_block = np.zeros((_BLOCK, b, m, 3))
@@ -95,6 +98,10 @@ class NavEngine:
         noise = rng.standard_normal((1, self.cfg.n_beams))
         self.ranges[sl] = self._scan(sl, noise)
         self.dtg[sl], self.heading_err[sl] = self._goal_geometry(sl)
+        rel = self.obstacle_pos[sl] - self.robot_pos[sl, None]
+        _, self.min_gap[sl], self.min_ttc[sl] = relations(
+            rel, rel, self.obstacle_vel[sl], self.obstacle_radius[sl] + self.cfg.robot_radius, self.cfg.backend
+        )
 
     # ------------------------------------------------------------------- step
     def step(self, actions: np.ndarray, rngs, active=None):
@@ -120,7 +127,15 @@ class NavEngine:
             old_obs, self.obstacle_vel, self.obstacle_speed, self.obstacle_radius,
             self.waypoint, u, old_pos, self.boxes, self.poles, cfg,
         )
-        collision = self._collides(old_pos, new_pos, old_obs, obs_pos)
+        speed_x, speed_y = v * np.cos(new_theta), v * np.sin(new_theta)
+        rel_vel = obs_vel.copy()
+        rel_vel[..., 0] -= speed_x[:, None]
+        rel_vel[..., 1] -= speed_y[:, None]
+        hit, self.min_gap, self.min_ttc = relations(
+            old_obs - old_pos[:, None], obs_pos - new_pos[:, None], rel_vel,
+            self.obstacle_radius + cfg.robot_radius, cfg.backend,
+        )
+        collision = hit | self._static_collision(new_pos)
 
         self.path_length = self.path_length + np.sqrt(((new_pos - old_pos) ** 2).sum(-1))
         self.robot_pos, self.robot_theta, self.v, self.w = new_pos, new_theta, v, w
@@ -150,14 +165,16 @@ class NavEngine:
         refill = self._cursor >= _BLOCK
         if active is not None:
             refill &= active
-        for i in np.flatnonzero(refill):
-            self._noise_block[:, i] = rngs[i].standard_normal((_BLOCK, cfg.n_beams))
-            self._uniform_block[:, i] = rngs[i].random((_BLOCK, cfg.num_obstacles, 3))
-            self._cursor[i] = 0
-        rows = np.minimum(self._cursor, _BLOCK - 1)
+        if refill.any():
+            for i in np.flatnonzero(refill):
+                self._noise_block[:, i] = rngs[i].standard_normal((_BLOCK, cfg.n_beams))
+                self._uniform_block[:, i] = rngs[i].random((_BLOCK, cfg.num_obstacles, 3))
+                self._cursor[i] = 0
         if self.num_worlds == 1:
-            noise, u = self._noise_block[rows[0]], self._uniform_block[rows[0]]
+            row = min(int(self._cursor[0]), _BLOCK - 1)
+            noise, u = self._noise_block[row], self._uniform_block[row]
         else:
+            rows = np.minimum(self._cursor, _BLOCK - 1)
             noise, u = self._noise_block[rows, self._world_idx], self._uniform_block[rows, self._world_idx]
         self._cursor += 1 if active is None else active
         return noise, u
@@ -174,14 +191,11 @@ class NavEngine:
         err = wrap_angle(np.arctan2(delta[:, 1], delta[:, 0]) - self.robot_theta[sl])
         return dtg, err
 
-    def _collides(self, old_pos, new_pos, old_obs, new_obs):
+    def _static_collision(self, new_pos):
+        """Robot disc overlapping a wall, a box or a pole at the end of the period."""
         cfg = self.cfg
         rr = cfg.robot_radius
-        lo, hi = rr, cfg.arena_size - rr
-        hit = ((new_pos < lo) | (new_pos > hi)).any(-1)
-        if cfg.num_obstacles:
-            swept = segment_min_distance(old_obs - old_pos[:, None], new_obs - new_pos[:, None])
-            hit |= (swept < self.obstacle_radius + rr).any(-1)
+        hit = ((new_pos < rr) | (new_pos > cfg.arena_size - rr)).any(-1)
         if cfg.num_static_boxes:
             hit |= (point_box_distance(new_pos, self.boxes)[0] < rr).any(-1)
         if cfg.num_poles:
@@ -192,17 +206,7 @@ class NavEngine:
     # ------------------------------------------------------------ read-outs
     def clearance(self):
         """(min_obstacle_dist, min_ttc) per world: boundary gap and time to contact (inf if none)."""
-        if not self.cfg.num_obstacles:
-            inf = np.full(self.num_worlds, np.inf)
-            return inf, inf.copy()
-        rel = self.obstacle_pos - self.robot_pos[:, None]
-        contact = self.obstacle_radius + self.cfg.robot_radius
-        gap = np.sqrt((rel * rel).sum(-1)) - contact
-        rel_vel = self.obstacle_vel.copy()
-        rel_vel[..., 0] -= (self.v * np.cos(self.robot_theta))[:, None]
-        rel_vel[..., 1] -= (self.v * np.sin(self.robot_theta))[:, None]
-        ttc = time_to_contact(rel, rel_vel, contact)
-        return gap.min(-1), ttc.min(-1)
+        return self.min_gap.copy(), self.min_ttc.copy()
 
     def observation(self, kind: str):
         """Normalised observations of all worlds: (B, D) float32 or a dict of arrays."""

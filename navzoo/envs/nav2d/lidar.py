@@ -22,7 +22,7 @@ def beam_offsets(n_beams: int) -> np.ndarray:
 
 def noisy_scan(pos, theta, offsets, discs, segments, noise, cfg) -> np.ndarray:
     """Ranges (B, n) from robot poses; ``noise`` is a (B, n) standard-normal block."""
-    ranges = cast_rays(pos, theta, offsets, discs, segments, cfg.laser_range, cfg.laser_backend)
+    ranges = cast_rays(pos, theta, offsets, discs, segments, cfg.laser_range, cfg.backend)
     if cfg.laser_noise > 0:
         noisy = np.minimum(np.maximum(ranges + cfg.laser_noise * noise, 0.0), cfg.laser_range)
         ranges = np.where(ranges < cfg.laser_range, noisy, ranges)
