@@ -176,3 +176,11 @@ def test_ten_thousand_random_steps_without_nan():
             episodes += 1
             obs, _ = env.reset()
     assert episodes > 5
+
+
+def test_readme_documents_every_config_key():
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    missing = [f.name for f in dataclasses.fields(NavConfig) if f"`{f.name}`" not in readme]
+    assert not missing, f"README config table lacks {missing}"
