@@ -204,9 +204,20 @@ class NavEngine:
         return hit
 
     # ------------------------------------------------------------ read-outs
-    def clearance(self):
-        """(min_obstacle_dist, min_ttc) per world: boundary gap and time to contact (inf if none)."""
-        return self.min_gap.copy(), self.min_ttc.copy()
+    def info(self, success, collision, timeout) -> dict:
+        """The per-step info of every world as (B, ...) arrays (see the env docstring)."""
+        info = {
+            "is_success": success,
+            "collision": collision,
+            "timeout": timeout,
+            "time": self.steps * self.cfg.dt,
+            "min_obstacle_dist": self.min_gap.copy(),
+            "min_ttc": self.min_ttc.copy(),
+            "path_length": self.path_length.copy(),
+        }
+        if self.cfg.oracle_info:
+            info.update(self.oracle())
+        return info
 
     def observation(self, kind: str):
         """Normalised observations of all worlds: (B, D) float32 or a dict of arrays."""
@@ -224,15 +235,15 @@ class NavEngine:
             return {"scan": out[:, :s], "goal": out[:, s : s + 3], "velocity": out[:, s + 3 :]}
         return out
 
-    def oracle(self, i: int) -> dict:
-        """True state of world i (world frame) for oracle perception and evaluation."""
+    def oracle(self) -> dict:
+        """True state of every world (world frame) for oracle perception and evaluation."""
         return {
             "obstacle_states": np.concatenate(
-                [self.obstacle_pos[i], self.obstacle_vel[i], self.obstacle_radius[i][:, None]], -1
+                [self.obstacle_pos, self.obstacle_vel, self.obstacle_radius[..., None]], -1
             ),
-            "robot_pose": np.array([*self.robot_pos[i], self.robot_theta[i]]),
-            "robot_velocity": np.array([self.v[i], self.w[i]]),
-            "goal_position": self.goal[i].copy(),
-            "poles": self.poles[i].copy(),
-            "boxes": self.boxes[i].copy(),
+            "robot_pose": np.concatenate([self.robot_pos, self.robot_theta[:, None]], -1),
+            "robot_velocity": np.stack([self.v, self.w], -1),
+            "goal_position": self.goal.copy(),
+            "poles": self.poles.copy(),
+            "boxes": self.boxes.copy(),
         }

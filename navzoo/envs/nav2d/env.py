@@ -14,6 +14,8 @@ from navzoo.envs.nav2d.spaces import action_space, observation_layout, observati
 
 __all__ = ["DynamicObstacleNavEnv", "check_action"]
 
+_ORACLE_KEYS = {"obstacle_states", "robot_pose", "robot_velocity", "goal_position", "poles", "boxes"}
+
 
 def check_action(action, batch: int) -> np.ndarray:
     """Actions as a (batch, 2) float64 array clipped to [-1, 1]; NaN/inf raise ``ValueError``."""
@@ -135,19 +137,11 @@ class DynamicObstacleNavEnv(gym.Env):
         return obs[0]
 
     def _info(self, success: bool, collision: bool, timeout: bool) -> dict:
-        e = self._engine
-        gap, ttc = e.clearance()
-        info = {
-            "is_success": success,
-            "collision": collision,
-            "timeout": timeout,
-            "time": float(e.steps[0]) * self.config.dt,
-            "min_obstacle_dist": float(gap[0]),
-            "min_ttc": float(ttc[0]),
-            "path_length": float(e.path_length[0]),
-        }
-        if self.config.oracle_info:
-            info.update(e.oracle(0))
+        info = self._engine.info(success, collision, timeout)
+        for key in ("time", "min_obstacle_dist", "min_ttc", "path_length"):
+            info[key] = float(info[key][0])
+        for key in _ORACLE_KEYS & info.keys():
+            info[key] = info[key][0]
         return info
 
     def render(self):

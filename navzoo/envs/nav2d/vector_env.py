@@ -136,28 +136,8 @@ class DynamicObstacleNavVectorEnv(VectorEnv):
         return {k: v[i] for k, v in obs.items()} if isinstance(obs, dict) else obs[i]
 
     def _infos(self, success, collision, timeout) -> dict:
-        e = self.engine
-        gap, ttc = e.clearance()
-        values = {
-            "is_success": success,
-            "collision": collision,
-            "timeout": timeout,
-            "time": e.steps * self.config.dt,
-            "min_obstacle_dist": gap,
-            "min_ttc": ttc,
-            "path_length": e.path_length.copy(),
-        }
-        if self.config.oracle_info:
-            values.update(
-                obstacle_states=np.concatenate([e.obstacle_pos, e.obstacle_vel, e.obstacle_radius[..., None]], -1),
-                robot_pose=np.concatenate([e.robot_pos, e.robot_theta[:, None]], -1),
-                robot_velocity=np.stack([e.v, e.w], -1),
-                goal_position=e.goal.copy(),
-                poles=e.poles.copy(),
-                boxes=e.boxes.copy(),
-            )
         infos: dict = {}
-        for k, v in values.items():
+        for k, v in self.engine.info(success, collision, timeout).items():
             infos[k] = v
             infos["_" + k] = self._mask
         return infos
