@@ -1,5 +1,6 @@
 """Non-learning baselines with the SB3 ``predict(obs, state, episode_start, deterministic)`` call."""
 
+from navzoo.agents.classical.dwa import DynamicWindowApproach, RobotLimits
 from navzoo.agents.classical.go_to_goal import GapFollowingGoToGoal
 
-__all__ = ["GapFollowingGoToGoal"]
+__all__ = ["DynamicWindowApproach", "GapFollowingGoToGoal", "RobotLimits"]

@@ -1,0 +1,142 @@
+"""``navzoo evaluate``: run an agent on a fixed-seed suite and write a result file.
+
+    navzoo evaluate --agent dwa --suite nav_paper
+    navzoo evaluate --run runs/nav_td3/0 --suite nav_paper         # a training run folder
+    navzoo evaluate --agent sb3 --checkpoint model.zip --algo td3 --experiment my_td3
+
+The result goes to ``<out_dir>/<suite>/<experiment>__seed<k>.json`` and holds the env id,
+a config hash (suite cells + env keywords + agent spec), the agent, the seed, per-cell
+metrics (``navzoo.zoo.episodes.cell_metrics``) and every episode's raw record.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import hashlib
+import json
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from navzoo.agents.sb3 import CheckpointError
+from navzoo.zoo.episodes import cell_metrics, evaluate_cells
+from navzoo.zoo.suites import SUITES, get_suite
+
+__all__ = ["evaluate", "spec_from_run", "main", "ALGOS"]
+
+ALGOS = {
+    "td3": "stable_baselines3.TD3", "sac": "stable_baselines3.SAC", "ppo": "stable_baselines3.PPO",
+    "a2c": "stable_baselines3.A2C", "recurrent_ppo": "sb3_contrib.RecurrentPPO",
+}
+
+
+def spec_from_run(run_dir: str | Path) -> tuple[dict, dict, str, int]:
+    """(policy spec, training env kwargs, experiment name, seed) of a ``navzoo train`` run folder."""
+    run_dir = Path(run_dir)
+    cfg_path = run_dir / "config.yaml"
+    if not cfg_path.is_file():
+        raise CheckpointError(f"{run_dir} is not a run folder: {cfg_path} is missing")
+    cfg = OmegaConf.load(cfg_path)
+    model = run_dir / "final_model.zip"
+    if not model.is_file():
+        from navzoo.callbacks import latest_checkpoint
+
+        model, _ = latest_checkpoint(run_dir / "checkpoints")
+        if model is None:
+            raise CheckpointError(f"{run_dir} has neither final_model.zip nor a checkpoint")
+    vecnorm = run_dir / "vecnormalize.pkl"
+    spec = {"kind": "sb3", "path": str(model), "algo": cfg.agent.model._target_,
+            "vecnormalize": str(vecnorm) if vecnorm.is_file() else None}
+    return spec, OmegaConf.to_container(cfg.env.kwargs, resolve=True), str(cfg.name), int(cfg.seed)
+
+
+def config_hash(suite, env_kwargs: dict, spec: dict) -> str:
+    """Short hash of what determines the numbers (paths excluded)."""
+    agent = {k: v for k, v in spec.items() if k not in ("path", "vecnormalize")}
+    payload = {"suite": suite.name, "cells": [(c.name, c.env_kwargs) for c in suite.cells],
+               "episodes": suite.episodes, "seed_base": suite.seed_base, "env_kwargs": env_kwargs, "agent": agent}
+    return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()[:12]
+
+
+def _check_policy(env_id: str, env_kwargs: dict, spec: dict) -> None:
+    """Build the agent once here so a bad checkpoint or a space mismatch fails before any worker starts."""
+    import gymnasium as gym
+
+    import navzoo  # noqa: F401
+    from navzoo.zoo.policies import make_policy
+
+    env = gym.make(env_id, **env_kwargs)
+    make_policy(spec, env)
+    env.close()
+
+
+def evaluate(suite_name: str, spec: dict, experiment: str, seed: int = 0, env_kwargs: dict | None = None,
+             episodes: int | None = None, workers: int = 2, out_dir: str | Path = "benchmarks/results",
+             progress: bool = True) -> tuple[dict, Path]:
+    """Evaluate ``spec`` on a suite; returns (result dict, path of the written JSON)."""
+    suite = get_suite(suite_name)
+    env_kwargs = dict(env_kwargs or {})
+    cells = [(c.name, {**env_kwargs, **c.env_kwargs}, suite.seeds(i, episodes)) for i, c in enumerate(suite.cells)]
+    _check_policy(suite.env_id, cells[0][1], spec)
+    records = evaluate_cells(suite.env_id, cells, spec, workers=workers, progress=progress)
+    result = {
+        "suite": suite.name, "env_id": suite.env_id, "experiment": experiment, "seed": int(seed),
+        "agent": {k: v for k, v in spec.items()}, "config_hash": config_hash(suite, env_kwargs, spec),
+        "env_kwargs": env_kwargs, "episodes_per_cell": len(cells[0][2]),
+        "created": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
+        "cells": {name: {**cell_metrics(recs), "raw": recs} for name, recs in records.items()},
+    }
+    path = Path(out_dir) / suite.name / f"{experiment}__seed{seed}.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(result, indent=1) + "\n")
+    return result, path
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="navzoo evaluate", description=__doc__.splitlines()[0])
+    p.add_argument("--suite", default="nav_paper", help=f"one of {sorted(SUITES)}")
+    p.add_argument("--agent", default=None, choices=["sb3", "dwa", "go_to_goal", "random"])
+    p.add_argument("--run", default=None, help="a navzoo train run folder (implies --agent sb3)")
+    p.add_argument("--checkpoint", default=None, help="SB3 .zip (with --agent sb3)")
+    p.add_argument("--algo", default="td3", choices=sorted(ALGOS))
+    p.add_argument("--vecnormalize", default=None, help="VecNormalize statistics of the checkpoint")
+    p.add_argument("--experiment", default=None, help="row name on the leaderboard (default: agent or run name)")
+    p.add_argument("--seed", type=int, default=None, help="training seed recorded in the result")
+    p.add_argument("--episodes", type=int, default=None, help="episodes per cell (default: the suite's)")
+    p.add_argument("--workers", type=int, default=2, help="worker processes (0: in this process)")
+    p.add_argument("--out-dir", default="benchmarks/results")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    env_kwargs: dict = {}
+    seed = 0
+    try:
+        if args.run:
+            spec, env_kwargs, name, seed = spec_from_run(args.run)
+        elif args.agent == "sb3":
+            if not args.checkpoint:
+                raise CheckpointError("--agent sb3 needs --checkpoint PATH (or use --run RUN_DIR)")
+            spec = {"kind": "sb3", "path": args.checkpoint, "algo": ALGOS[args.algo], "vecnormalize": args.vecnormalize}
+            name = Path(args.checkpoint).stem
+        elif args.agent:
+            spec, name = {"kind": args.agent}, args.agent
+        else:
+            raise SystemExit("navzoo evaluate: give --agent or --run (see --help)")
+        experiment = args.experiment or name
+        seed = seed if args.seed is None else args.seed
+        get_suite(args.suite)
+        result, path = evaluate(args.suite, spec, experiment, seed, env_kwargs, args.episodes, args.workers,
+                                args.out_dir)
+    except (CheckpointError, ValueError) as exc:
+        raise SystemExit(f"navzoo evaluate: {exc}") from None
+    rows = [f"{cell}: success {m['success_rate']:.2f} collision {m['collision_rate']:.2f} "
+            f"timeout {m['timeout_rate']:.2f}" for cell, m in result["cells"].items()]
+    print(f"{experiment} on {args.suite}:\n  " + "\n  ".join(rows) + f"\nwritten to {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

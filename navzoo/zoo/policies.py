@@ -1,0 +1,70 @@
+"""Agents for evaluation, described by small picklable specs so worker processes can build them.
+
+Spec kinds: ``{"kind": "sb3", "path": ..., "algo": "stable_baselines3.TD3",
+"vecnormalize": path-or-None}``, ``{"kind": "dwa", "kwargs": {...}}``,
+``{"kind": "go_to_goal", "kwargs": {...}}`` and ``{"kind": "random"}``. Every built policy
+has SB3's ``predict(obs, state, episode_start, deterministic)`` call.
+"""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+
+from hydra.utils import get_class
+
+from navzoo.agents.classical import DynamicWindowApproach, GapFollowingGoToGoal
+from navzoo.agents.sb3 import CheckpointError, load_model
+
+__all__ = ["make_policy", "POLICY_KINDS"]
+
+POLICY_KINDS = ("sb3", "dwa", "go_to_goal", "random")
+
+
+class RandomPolicy:
+    """Uniform random actions from the env's action space (seeded)."""
+
+    def __init__(self, action_space, seed: int = 0):
+        self.action_space = action_space
+        self.action_space.seed(seed)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        return self.action_space.sample(), state
+
+
+class NormalisedPolicy:
+    """An SB3 model trained under VecNormalize: observations are normalised with its saved statistics."""
+
+    def __init__(self, model, vecnormalize_path: Path):
+        try:
+            with open(vecnormalize_path, "rb") as fh:
+                stats = pickle.load(fh)
+        except Exception as exc:
+            raise CheckpointError(f"normalisation statistics {vecnormalize_path} could not be loaded: {exc}") from exc
+        self.model, self.stats = model, stats
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = self.stats.normalize_obs(observation)
+        return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+
+
+def make_policy(spec: dict, env):
+    """Build the policy described by ``spec`` for ``env`` (spaces are checked for SB3 models)."""
+    kind = spec.get("kind")
+    if kind not in POLICY_KINDS:
+        raise ValueError(f"unknown agent kind {kind!r}; choose one of {list(POLICY_KINDS)}")
+    if kind == "random":
+        return RandomPolicy(env.action_space, spec.get("seed", 0))
+    if kind == "dwa":
+        return DynamicWindowApproach.from_env(env, **spec.get("kwargs", {}))
+    if kind == "go_to_goal":
+        return GapFollowingGoToGoal.from_env(env, **spec.get("kwargs", {}))
+    model = load_model(spec["path"], get_class(spec["algo"]), env=None)
+    for name in ("observation_space", "action_space"):
+        mine, theirs = getattr(model, name), getattr(env, name)
+        if mine.shape != theirs.shape or type(mine) is not type(theirs):
+            raise CheckpointError(f"checkpoint {spec['path']} expects {name} {mine} but the env has {theirs}")
+    if spec.get("vecnormalize"):
+        return NormalisedPolicy(model, Path(spec["vecnormalize"]))
+    return model
+

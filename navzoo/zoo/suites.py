@@ -1,0 +1,68 @@
+"""Fixed-seed evaluation suites.
+
+A suite is a list of cells (env keyword overrides) with a number of episodes per cell and
+a seed block per cell. Evaluation seeds start at 1,000,000 and never overlap the seeds
+used in training (SB3 seeds training envs with ``seed + i`` for small run seeds, and the
+evaluation during training uses 5,000,000 and up), so no agent is tuned on them.
+
+``nav_paper``: the nav_risk paper's 8 test cells, 4 / 6 / 8 / 14 dynamic obstacles at
+0.3 m/s ("low") and 1.5 m/s ("high"), 100 episodes each. ``nav_paper_small`` is the same
+grid with 10 episodes per cell (for ``make demo`` and quick checks).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Cell", "Suite", "SUITES", "get_suite", "EVAL_SEED_BASE"]
+
+EVAL_SEED_BASE = 1_000_000
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One test condition: a name and the env keywords that make it."""
+
+    name: str
+    env_kwargs: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Suite:
+    """A named grid of cells, each run for ``episodes`` seeded episodes."""
+
+    name: str
+    env_id: str
+    cells: tuple
+    episodes: int
+    seed_base: int = EVAL_SEED_BASE
+
+    def seeds(self, cell_index: int, episodes: int | None = None) -> list[int]:
+        """The reset seeds of a cell (disjoint blocks of 10,000 per cell)."""
+        n = self.episodes if episodes is None else episodes
+        if not 0 < n <= 10_000:
+            raise ValueError(f"episodes={n} must lie in [1, 10000]")
+        return (self.seed_base + 10_000 * cell_index + np.arange(n)).tolist()
+
+
+def _nav_cells() -> tuple:
+    cells = []
+    for speed, label in ((0.3, "low"), (1.5, "high")):
+        for n in (4, 6, 8, 14):
+            cells.append(Cell(f"{label}_n{n}", {"num_obstacles": n, "obstacle_speed": speed}))
+    return tuple(cells)
+
+
+SUITES = {
+    "nav_paper": Suite("nav_paper", "DynamicObstacleNav-v0", _nav_cells(), episodes=100),
+    "nav_paper_small": Suite("nav_paper_small", "DynamicObstacleNav-v0", _nav_cells(), episodes=10),
+}
+
+
+def get_suite(name: str) -> Suite:
+    """The suite called ``name``; an unknown name lists the available ones."""
+    if name not in SUITES:
+        raise ValueError(f"unknown suite {name!r}; available suites: {', '.join(sorted(SUITES))}")
+    return SUITES[name]

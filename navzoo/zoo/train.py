@@ -1,0 +1,140 @@
+"""``navzoo train``: a hydra app that trains an agent on an env and fills a run folder.
+
+    navzoo train experiment=nav_td3 seed=3 agent.total_timesteps=50000
+    navzoo train -m seed=0,1,2 hydra/launcher=navzoo_joblib
+
+Run folder ``<run_root>/<name>/<seed>/``: ``config.yaml`` (resolved), ``tb/`` (TensorBoard:
+SB3's losses and ``time/fps``, ``rollout/success_rate``, ``rollout/collision_rate``,
+``rollout/timeout_rate``, ``charts/SPS``, ``eval/*``), ``checkpoints/`` (model, replay
+buffer, VecNormalize stats), ``final_model.zip``, ``eval.json``. Rerunning the same command
+resumes from the newest checkpoint (``resume=false`` starts over); a finished run is
+left as it is. Ctrl-C writes a checkpoint before stopping.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import hydra
+import torch
+from omegaconf import DictConfig, OmegaConf
+from stable_baselines3.common.callbacks import CallbackList, EvalCallback
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.vec_env import VecNormalize
+
+from navzoo.agents.sb3 import algorithm_class, build_model, load_model
+from navzoo.agents.sb3_vec import make_sb3_vec_env
+from navzoo.callbacks import EpisodeMetricsCallback, RunCheckpointCallback, latest_checkpoint
+from navzoo.zoo.episodes import cell_metrics, evaluate_cells
+
+__all__ = ["run_training", "run_dir_for", "main"]
+
+
+def run_dir_for(cfg: DictConfig) -> Path:
+    """``<run_root>/<name>/<seed>``."""
+    return Path(cfg.run_root) / str(cfg.name) / str(cfg.seed)
+
+
+def _make_env(cfg: DictConfig, n_envs: int, seed: int, normalise: bool):
+    import navzoo  # noqa: F401  (registers the envs)
+
+    return make_sb3_vec_env(cfg.env.id, n_envs=n_envs, seed=seed,
+                            env_kwargs=OmegaConf.to_container(cfg.env.kwargs, resolve=True),
+                            vec_normalize=normalise,
+                            normalize_kwargs=OmegaConf.to_container(cfg.env.normalize_kwargs, resolve=True))
+
+
+def _final_eval(cfg: DictConfig, run_dir: Path, model_path: Path, vecnorm: Path | None) -> dict:
+    n = int(cfg.callbacks.final_eval_episodes)
+    seeds = list(range(int(cfg.callbacks.eval_seed) + 100_000, int(cfg.callbacks.eval_seed) + 100_000 + n))
+    spec = {"kind": "sb3", "path": str(model_path), "algo": cfg.agent.model._target_,
+            "vecnormalize": str(vecnorm) if vecnorm else None}
+    env_kwargs = OmegaConf.to_container(cfg.env.kwargs, resolve=True)
+    records = evaluate_cells(cfg.env.id, [("train_env", env_kwargs, seeds)], spec, workers=0, progress=False)
+    result = {"experiment": cfg.name, "seed": int(cfg.seed), "env_id": cfg.env.id, "env_kwargs": env_kwargs,
+              "agent": cfg.agent.name, "model": str(model_path), **cell_metrics(records["train_env"]),
+              "raw": records["train_env"]}
+    (run_dir / "eval.json").write_text(json.dumps(result, indent=2) + "\n")
+    return result
+
+
+def run_training(cfg: DictConfig) -> dict:
+    """Train (or resume) the run described by ``cfg``; returns the final evaluation."""
+    run_dir = run_dir_for(cfg)
+    ckpt_dir = run_dir / "checkpoints"
+    final_path = run_dir / "final_model.zip"
+    if not cfg.resume and run_dir.exists():
+        shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)
+        final_path.unlink(missing_ok=True)
+    if cfg.resume and final_path.exists() and (run_dir / "eval.json").exists():
+        print(f"run {run_dir} is complete; nothing to do (resume=false starts it over)")
+        return json.loads((run_dir / "eval.json").read_text())
+    run_dir.mkdir(parents=True, exist_ok=True)
+    OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+    torch.set_num_threads(int(cfg.torch_threads))
+
+    n_envs, seed = int(cfg.env.n_envs), int(cfg.seed)
+    venv = _make_env(cfg, n_envs, seed, bool(cfg.env.vec_normalize))
+    eval_env = _make_env(cfg, 1, int(cfg.callbacks.eval_seed), False)
+    algo = algorithm_class(cfg.agent)
+    ckpt, done_steps = latest_checkpoint(ckpt_dir) if cfg.resume else (None, 0)
+    if ckpt is not None:
+        if isinstance(venv, VecNormalize):
+            stats = ckpt_dir / f"vecnormalize_{done_steps}.pkl"
+            if stats.exists():
+                venv = VecNormalize.load(str(stats), venv.venv)
+        model = load_model(ckpt, algo, env=venv, tensorboard_log=str(run_dir / "tb"))
+        buffer = ckpt_dir / "replay_buffer.pkl"
+        if isinstance(model, OffPolicyAlgorithm) and buffer.exists():
+            model.load_replay_buffer(buffer)
+        print(f"resuming {run_dir} from {ckpt.name} ({model.num_timesteps} steps)")
+    else:
+        model = build_model(cfg.agent, venv, seed, tensorboard_log=str(run_dir / "tb"))
+
+    cb = cfg.callbacks
+    checkpoints = RunCheckpointCallback(ckpt_dir, int(cb.checkpoint_freq), keep=int(cb.keep_checkpoints))
+    callbacks = CallbackList([
+        EpisodeMetricsCallback(window=int(cb.log_window)),
+        checkpoints,
+        EvalCallback(eval_env, n_eval_episodes=int(cb.n_eval_episodes), eval_freq=max(int(cb.eval_freq) // n_envs, 1),
+                     log_path=str(run_dir / "eval"), deterministic=True, warn=False, verbose=0),
+    ])
+    total = int(cfg.agent.total_timesteps)
+    remaining = total - int(model.num_timesteps)
+    t0 = time.perf_counter()
+    if remaining > 0:
+        try:
+            model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=bool(cb.progress_bar),
+                        reset_num_timesteps=ckpt is None, tb_log_name="train")
+        except KeyboardInterrupt:
+            path = checkpoints.save_now()
+            print(f"\ninterrupted: checkpoint written to {path}; rerun the same command to resume", file=sys.stderr)
+            raise SystemExit(130) from None
+    train_seconds = time.perf_counter() - t0
+    checkpoints.save_now()
+    model.save(final_path)
+    vecnorm = None
+    if isinstance(model.get_vec_normalize_env(), VecNormalize):
+        vecnorm = run_dir / "vecnormalize.pkl"
+        model.get_vec_normalize_env().save(str(vecnorm))
+    venv.close()
+    eval_env.close()
+    result = _final_eval(cfg, run_dir, final_path, vecnorm)
+    print(f"{cfg.name} seed {seed}: {model.num_timesteps} steps in {train_seconds:.0f} s this session; "
+          f"final eval over {result['episodes']} episodes: success {result['success_rate']:.2f}, "
+          f"collision {result['collision_rate']:.2f}, timeout {result['timeout_rate']:.2f} -> {run_dir}")
+    return result
+
+
+@hydra.main(version_base="1.3", config_path="../zoo_configs", config_name="train")
+def main(cfg: DictConfig) -> float:
+    """Hydra entry point; returns the final success rate (for sweepers)."""
+    return float(run_training(cfg)["success_rate"])
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,9 @@
+# evaluation during training, checkpoints and logging
+eval_freq: 20000          # env steps between evaluations
+n_eval_episodes: 20
+eval_seed: 5000000        # evaluation episodes use seeds from here on (disjoint from training seeds)
+checkpoint_freq: 20000    # env steps between checkpoints
+keep_checkpoints: 2
+final_eval_episodes: 50
+progress_bar: true
+log_window: 100           # episodes in the windowed success / collision rates

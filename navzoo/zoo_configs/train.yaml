@@ -1,0 +1,26 @@
+# navzoo train: compose an env, an agent, wrappers, callbacks and an experiment preset.
+#   navzoo train experiment=nav_td3 seed=3
+#   navzoo train -m seed=0,1,2 hydra/launcher=joblib
+defaults:
+  - env: nav2d
+  - agent: td3
+  - wrappers: none
+  - callbacks: default
+  - experiment: nav_td3
+  - _self_
+
+seed: 0
+# run folder: <run_root>/<name>/<seed>/ (name comes from the experiment)
+run_root: runs
+name: ???  # set by the experiment preset
+resume: true
+torch_threads: 1
+
+hydra:
+  job:
+    chdir: false
+  run:
+    dir: ${run_root}/${name}/${seed}
+  sweep:
+    dir: ${run_root}/${name}
+    subdir: ${seed}
