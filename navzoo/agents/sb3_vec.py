@@ -9,8 +9,9 @@ the next episode's first one, and the terminal observation travels in the info).
 SB3 ships no such adapter, hence this module.
 
 ``make_sb3_vec_env`` picks it for ids that register a ``vector_entry_point`` and falls
-back to SB3's ``make_vec_env`` (DummyVecEnv) otherwise; both are wrapped in
-``VecMonitor`` so SB3 logs episode returns, lengths and ``is_success``.
+back to SB3's ``make_vec_env`` (DummyVecEnv of Monitor-wrapped envs) otherwise; the
+native one is wrapped in ``VecMonitor`` so SB3 logs episode returns, lengths and
+``is_success`` / ``collision`` / ``timeout``.
 """
 
 from __future__ import annotations
@@ -101,12 +102,11 @@ def make_sb3_vec_env(env_id: str, n_envs: int = 1, seed: int | None = None, env_
     if spec.vector_entry_point is not None:
         native = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point",
                               autoreset_mode=AutoresetMode.SAME_STEP, **env_kwargs)
-        venv: VecEnv = GymnasiumVecEnvAdapter(native)
-    else:
+        venv: VecEnv = VecMonitor(GymnasiumVecEnvAdapter(native), info_keywords=INFO_KEYWORDS)
+    else:  # make_vec_env wraps each env in a Monitor already
         venv = make_vec_env(env_id, n_envs=n_envs, env_kwargs=env_kwargs)
     if seed is not None:
         venv.seed(seed)
-    venv = VecMonitor(venv, info_keywords=INFO_KEYWORDS if spec.vector_entry_point else ())
     if vec_normalize:
         venv = VecNormalize(venv, **(normalize_kwargs or {}))
     return venv

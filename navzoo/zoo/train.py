@@ -130,7 +130,7 @@ def run_training(cfg: DictConfig) -> dict:
     return result
 
 
-@hydra.main(version_base="1.3", config_path="../zoo_configs", config_name="train")
+@hydra.main(version_base="1.3", config_path="pkg://navzoo.zoo_configs", config_name="train")
 def main(cfg: DictConfig) -> float:
     """Hydra entry point; returns the final success rate (for sweepers)."""
     return float(run_training(cfg)["success_rate"])

@@ -1,0 +1,1 @@
+"""Hydra config tree of navzoo train (package data; read with config_path="pkg://navzoo.zoo_configs")."""

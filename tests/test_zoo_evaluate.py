@@ -1,0 +1,94 @@
+"""navzoo evaluate: suites, episode metrics, result files and bad input."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from navzoo.zoo.episodes import cell_metrics
+from navzoo.zoo.evaluate import evaluate, spec_from_run
+from navzoo.zoo.suites import EVAL_SEED_BASE, get_suite
+
+from .zoo_helpers import navzoo, tiny
+
+
+def test_nav_paper_suite_matches_the_paper():
+    suite = get_suite("nav_paper")
+    assert suite.episodes == 100 and len(suite.cells) == 8
+    grid = {(c.env_kwargs["num_obstacles"], c.env_kwargs["obstacle_speed"]) for c in suite.cells}
+    assert grid == {(n, v) for n in (4, 6, 8, 14) for v in (0.3, 1.5)}
+    seeds = [s for i in range(8) for s in suite.seeds(i)]
+    assert len(set(seeds)) == 800 and min(seeds) >= EVAL_SEED_BASE  # disjoint from training seeds
+    with pytest.raises(ValueError, match="available suites: nav_paper"):
+        get_suite("nav_papr")
+
+
+def test_cell_metrics_on_hand_made_records():
+    recs = [
+        {"outcome": "success", "time": 10.0, "path_length": 5.0, "min_obstacle_dist": 0.5, "jerk": 1.0,
+         "angular_jerk": 2.0, "return": 100.0},
+        {"outcome": "collision", "time": 3.0, "path_length": 1.0, "min_obstacle_dist": 0.0, "jerk": 3.0,
+         "angular_jerk": 2.0, "return": -200.0},
+        {"outcome": "timeout", "time": 50.0, "path_length": 2.0, "min_obstacle_dist": 1.0, "jerk": 2.0,
+         "angular_jerk": 2.0, "return": -300.0},
+        {"outcome": "success", "time": 20.0, "path_length": 7.0, "min_obstacle_dist": 0.3, "jerk": 2.0,
+         "angular_jerk": 2.0, "return": 50.0},
+    ]
+    m = cell_metrics(recs)
+    assert (m["success_rate"], m["collision_rate"], m["timeout_rate"]) == (0.5, 0.25, 0.25)
+    assert m["time_to_goal"] == 15.0 and m["path_length"] == 6.0  # successes only
+    assert m["min_obstacle_dist"] == pytest.approx(0.45) and m["jerk"] == 2.0
+    assert cell_metrics(recs[1:3])["time_to_goal"] is None
+    with pytest.raises(ValueError):
+        cell_metrics([])
+
+
+def test_dwa_result_file_in_parallel_workers(tmp_path):
+    result, path = evaluate("nav_paper_small", {"kind": "dwa"}, "dwa", episodes=2, workers=2, out_dir=tmp_path,
+                            progress=False)
+    assert path == tmp_path / "nav_paper_small" / "dwa__seed0.json"
+    data = json.loads(path.read_text())
+    assert data["env_id"] == "DynamicObstacleNav-v0" and len(data["config_hash"]) == 12
+    assert len(data["cells"]) == 8
+    for cell in data["cells"].values():
+        assert cell["success_rate"] + cell["collision_rate"] + cell["timeout_rate"] == pytest.approx(1.0)
+        assert [r["seed"] for r in cell["raw"]] == sorted(r["seed"] for r in cell["raw"]) and len(cell["raw"]) == 2
+    # deterministic: the same evaluation in this process gives identical episodes
+    again, _ = evaluate("nav_paper_small", {"kind": "dwa"}, "dwa", episodes=2, workers=0, out_dir=tmp_path / "b",
+                        progress=False)
+    assert again["cells"]["high_n14"]["raw"] == data["cells"]["high_n14"]["raw"]
+
+
+@pytest.fixture(scope="module")
+def trained_run(tmp_path_factory):
+    root = tmp_path_factory.mktemp("runs")
+    navzoo("train", "experiment=nav_td3", *tiny(root, steps=400))
+    return root / "nav_td3" / "0"
+
+
+def test_trained_td3_from_run_folder(trained_run, tmp_path):
+    out = navzoo("evaluate", "--run", str(trained_run), "--suite", "nav_paper_small", "--episodes", "1",
+                 "--workers", "0", "--out-dir", str(tmp_path))
+    path = tmp_path / "nav_paper_small" / "nav_td3__seed0.json"
+    assert path.is_file() and "written to" in out.stdout
+    spec, env_kwargs, name, seed = spec_from_run(trained_run)
+    assert spec["algo"] == "stable_baselines3.TD3" and name == "nav_td3" and env_kwargs["num_obstacles"] == 8
+
+
+def test_corrupt_and_missing_checkpoints_give_one_line_errors(tmp_path):
+    bad = tmp_path / "broken.zip"
+    bad.write_bytes(b"not a zip at all")
+    out = navzoo("evaluate", "--agent", "sb3", "--checkpoint", str(bad), "--suite", "nav_paper_small", check=False)
+    assert out.returncode != 0 and str(bad) in out.stderr and "corrupt" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+    missing = tmp_path / "nope.zip"
+    out = navzoo("evaluate", "--agent", "sb3", "--checkpoint", str(missing), check=False)
+    assert out.returncode != 0 and "does not exist" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_space_mismatch_names_the_space(trained_run, tmp_path):
+    spec, _, _, _ = spec_from_run(trained_run)
+    with pytest.raises(Exception, match="observation_space"):
+        evaluate("nav_paper_small", spec, "x", env_kwargs={"num_sectors": 18}, episodes=1, workers=0,
+                 out_dir=tmp_path, progress=False)

@@ -1,0 +1,77 @@
+"""navzoo train: a complete run folder, resume after a kill, and bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+
+import pytest
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from .zoo_helpers import ROOT, navzoo, tiny
+
+
+def steps_in(model_zip) -> int:
+    with zipfile.ZipFile(model_zip) as z:
+        return json.loads(z.read("data"))["num_timesteps"]
+
+
+def test_train_produces_a_complete_run_folder(tmp_path):
+    out = navzoo("train", "experiment=nav_td3", "seed=3", *tiny(tmp_path))
+    run = tmp_path / "nav_td3" / "3"
+    for name in ("config.yaml", "final_model.zip", "eval.json", "checkpoints", "tb", ".hydra"):
+        assert (run / name).exists(), name
+    assert steps_in(run / "final_model.zip") == 600
+    ev = json.loads((run / "eval.json").read_text())
+    assert ev["episodes"] == 3 and ev["success_rate"] + ev["collision_rate"] + ev["timeout_rate"] == pytest.approx(1)
+    assert len(ev["raw"]) == 3 and ev["experiment"] == "nav_td3" and ev["seed"] == 3
+    events = [p for p in (run / "tb").rglob("events.out.tfevents*")]
+    acc = EventAccumulator(str(events[0].parent))
+    acc.Reload()
+    tags = set(acc.Tags()["scalars"])
+    assert {"charts/SPS", "rollout/collision_rate", "rollout/ep_rew_mean", "time/fps"} <= tags, tags
+    assert "final eval" in out.stdout
+    again = navzoo("train", "experiment=nav_td3", "seed=3", *tiny(tmp_path))
+    assert "complete" in again.stdout  # a finished run is left alone
+
+
+def test_killed_run_resumes_from_its_checkpoint(tmp_path):
+    args = [sys.executable, "-m", "navzoo.zoo.cli", "train", "experiment=nav_td3", "seed=1",
+            *tiny(tmp_path, steps=3000, **{"callbacks.checkpoint_freq": 400})]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen(args, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    ckpts = tmp_path / "nav_td3" / "1" / "checkpoints"
+    deadline = time.time() + 240
+    while time.time() < deadline and not any(ckpts.glob("model_*.zip")):
+        time.sleep(0.2)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    saved = sorted(ckpts.glob("model_*.zip"))
+    assert saved, "no checkpoint before the kill"
+    assert not (tmp_path / "nav_td3" / "1" / "final_model.zip").exists()
+    out = navzoo("train", "experiment=nav_td3", "seed=1", *tiny(tmp_path, steps=3000))
+    assert "resuming" in out.stdout
+    assert steps_in(tmp_path / "nav_td3" / "1" / "final_model.zip") == 3000
+
+
+def test_unknown_experiment_lists_the_choices(tmp_path):
+    out = navzoo("train", "experiment=no_such_thing", f"run_root={tmp_path}", check=False)
+    assert out.returncode != 0
+    assert "no_such_thing" in out.stderr and "nav_td3" in out.stderr
+
+
+def test_unknown_override_key_fails_fast(tmp_path):
+    out = navzoo("train", "agent.not_a_key=1", f"run_root={tmp_path}", check=False)
+    assert out.returncode != 0 and "not_a_key" in out.stderr
+    assert not any(tmp_path.iterdir())
+
+
+def test_bad_env_keyword_names_the_key(tmp_path):
+    out = navzoo("train", "+env.kwargs.num_obstacle=3", *tiny(tmp_path), check=False)
+    assert out.returncode != 0 and "num_obstacle" in out.stderr
