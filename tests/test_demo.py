@@ -10,7 +10,9 @@ from PIL import Image
 from navzoo.agents.classical import GapFollowingGoToGoal
 from navzoo.envs.video import save_gif
 from navzoo.zoo import cli
-from navzoo.zoo.demo import run_demo
+from navzoo.zoo.demo import run_demo, run_training_demo
+
+from .zoo_helpers import tiny
 
 
 def test_demo_counts_episodes_and_writes_gif(tmp_path):
@@ -61,5 +63,14 @@ def test_controller_and_gif_errors():
 def test_cli_dispatch(tmp_path, capsys):
     assert cli.main(["--help"]) == 0
     assert cli.main(["nonsense"]) == 2
-    assert cli.main(["demo", "--episodes", "1", "--gif", str(tmp_path / "d.gif")]) == 0
+    assert cli.main(["demo", "--scripted", "--episodes", "1", "--gif", str(tmp_path / "d.gif")]) == 0
     assert "success" in capsys.readouterr().out
+
+
+def test_training_demo_prints_leaderboard_rows(tmp_path):
+    overrides = [o for o in tiny(tmp_path, steps=300) if not o.startswith("run_root")]
+    r = run_training_demo(tmp_path, overrides, episodes=1, workers=0, progress=False)
+    assert set(r["rows"]) == {"demo", "dwa"} and r["rows"]["demo"].startswith("| demo | 1 |")
+    assert r["header"].count("|") == r["rows"]["dwa"].count("|")
+    assert (tmp_path / "demo" / "results" / "nav_paper_small" / "demo__seed0.json").is_file()
+    assert Image.open(r["gif"]).n_frames > 1
