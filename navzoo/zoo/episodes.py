@@ -55,8 +55,12 @@ def run_episode(env, policy, seed: int) -> dict[str, Any]:
 
 def run_episodes(env_id: str, env_kwargs: dict, policy_spec: dict, seeds: list[int]) -> list[dict]:
     """Episodes of one cell in this process (the unit of work of ``evaluate_cells``)."""
+    import torch
+
     import navzoo  # noqa: F401  (registers the envs in spawned workers)
     from navzoo.zoo.policies import make_policy
+
+    torch.set_num_threads(1)  # one process per core: intra-op threads would only contend
 
     env = gym.make(env_id, **{**env_kwargs, "oracle_info": True})
     policy = make_policy(policy_spec, env)
