@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from navzoo.agents.classical import GapFollowingGoToGoal
+from navzoo.agents.classical.go_to_goal import GapFollowingGoToGoal
 from navzoo.envs.video import save_gif
 from navzoo.zoo import cli
 from navzoo.zoo.demo import run_demo, run_training_demo

@@ -8,6 +8,7 @@ has SB3's ``predict(obs, state, episode_start, deterministic)`` call.
 
 from __future__ import annotations
 
+import copy
 import pickle
 from pathlib import Path
 
@@ -25,7 +26,7 @@ class RandomPolicy:
     """Uniform random actions from the env's action space (seeded)."""
 
     def __init__(self, action_space, seed: int = 0):
-        self.action_space = action_space
+        self.action_space = copy.deepcopy(action_space)  # its own generator, not the env's
         self.action_space.seed(seed)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
