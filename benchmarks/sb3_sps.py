@@ -52,7 +52,8 @@ def main(argv: list[str] | None = None) -> dict:
     sizes = [int(s) for s in args.sizes.split(",")]
     with tempfile.TemporaryDirectory() as tmp:
         sps = {n: train(n, args.steps, Path(tmp)) for n in sizes}
-    rows = ["| n_envs | TD3 training SPS (env steps/s) |", "|---:|---:|"] + [f"| {n} | {v:,.0f} |" for n, v in sps.items()]
+    rows = ["| n_envs | TD3 training SPS (env steps/s) |", "|---:|---:|"]
+    rows += [f"| {n} | {v:,.0f} |" for n, v in sps.items()]
     table = "\n".join(rows)
     print(table)
     result = {"steps": args.steps, "sps": {str(n): v for n, v in sps.items()}, "table": table,

@@ -13,7 +13,8 @@ from .zoo_helpers import ROOT, navzoo, tiny
 
 
 def test_joblib_sweep_runs_each_seed(tmp_path):
-    navzoo("train", "-m", "seed=0,1", "hydra/launcher=navzoo_joblib", *tiny(tmp_path, steps=300))
+    out = navzoo("train", "-m", "seed=0,1", *tiny(tmp_path, steps=300))  # joblib is the default launcher
+    assert "Joblib" in out.stdout + out.stderr
     for seed in (0, 1):
         assert (tmp_path / "nav_td3" / str(seed) / "final_model.zip").is_file()
 

@@ -39,13 +39,15 @@ def run_dir_for(cfg: DictConfig) -> Path:
     return Path(cfg.run_root) / str(cfg.name) / str(cfg.seed)
 
 
-def _make_env(cfg: DictConfig, n_envs: int, seed: int, normalise: bool):
+def _make_env(cfg: DictConfig, n_envs: int, seed: int, evaluation: bool = False):
     import navzoo  # noqa: F401  (registers the envs)
 
+    norm = OmegaConf.to_container(cfg.env.normalize_kwargs, resolve=True)
+    if evaluation:  # EvalCallback copies the training statistics into a frozen normaliser
+        norm = {**norm, "training": False, "norm_reward": False}
     return make_sb3_vec_env(cfg.env.id, n_envs=n_envs, seed=seed,
                             env_kwargs=OmegaConf.to_container(cfg.env.kwargs, resolve=True),
-                            vec_normalize=normalise,
-                            normalize_kwargs=OmegaConf.to_container(cfg.env.normalize_kwargs, resolve=True))
+                            vec_normalize=bool(cfg.env.vec_normalize), normalize_kwargs=norm)
 
 
 def _final_eval(cfg: DictConfig, run_dir: Path, model_path: Path, vecnorm: Path | None) -> dict:
@@ -78,8 +80,8 @@ def run_training(cfg: DictConfig) -> dict:
     torch.set_num_threads(int(cfg.torch_threads))
 
     n_envs, seed = int(cfg.env.n_envs), int(cfg.seed)
-    venv = _make_env(cfg, n_envs, seed, bool(cfg.env.vec_normalize))
-    eval_env = _make_env(cfg, 1, int(cfg.callbacks.eval_seed), False)
+    venv = _make_env(cfg, n_envs, seed)
+    eval_env = _make_env(cfg, 1, int(cfg.callbacks.eval_seed), evaluation=True)
     algo = algorithm_class(cfg.agent)
     ckpt, done_steps = latest_checkpoint(ckpt_dir) if cfg.resume else (None, 0)
     if ckpt is not None:

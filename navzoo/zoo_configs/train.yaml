@@ -1,12 +1,13 @@
 # navzoo train: compose an env, an agent, wrappers, callbacks and an experiment preset.
 #   navzoo train experiment=nav_td3 seed=3
-#   navzoo train -m seed=0,1,2 hydra/launcher=joblib
+#   navzoo train -m seed=0,1,2      (parallel with the joblib launcher; hydra/launcher=navzoo_slurm for SLURM)
 defaults:
   - env: nav2d
   - agent: td3
   - wrappers: none
   - callbacks: default
   - experiment: nav_td3
+  - override hydra/launcher: navzoo_joblib  # -m sweeps run in parallel local processes
   - _self_
 
 seed: 0
