@@ -38,6 +38,8 @@ def test_train_produces_a_complete_run_folder(tmp_path):
     assert "final eval" in out.stdout
     again = navzoo("train", "experiment=nav_td3", "seed=3", *tiny(tmp_path))
     assert "complete" in again.stdout  # a finished run is left alone
+    longer = navzoo("train", "experiment=nav_td3", "seed=3", *tiny(tmp_path, steps=800))
+    assert "resuming" in longer.stdout and steps_in(run / "final_model.zip") == 800  # a larger budget continues
 
 
 def test_killed_run_resumes_from_its_checkpoint(tmp_path):

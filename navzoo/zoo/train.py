@@ -72,7 +72,8 @@ def run_training(cfg: DictConfig) -> dict:
     if not cfg.resume and run_dir.exists():
         shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)
         final_path.unlink(missing_ok=True)
-    if cfg.resume and final_path.exists() and (run_dir / "eval.json").exists():
+    total = int(cfg.agent.total_timesteps)
+    if cfg.resume and (run_dir / "eval.json").exists() and latest_checkpoint(ckpt_dir)[1] >= total:
         print(f"run {run_dir} is complete; nothing to do (resume=false starts it over)")
         return json.loads((run_dir / "eval.json").read_text())
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -105,7 +106,6 @@ def run_training(cfg: DictConfig) -> dict:
         EvalCallback(eval_env, n_eval_episodes=int(cb.n_eval_episodes), eval_freq=max(int(cb.eval_freq) // n_envs, 1),
                      log_path=str(run_dir / "eval"), deterministic=True, warn=False, verbose=0),
     ])
-    total = int(cfg.agent.total_timesteps)
     remaining = total - int(model.num_timesteps)
     t0 = time.perf_counter()
     if remaining > 0:
