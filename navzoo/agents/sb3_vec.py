@@ -93,18 +93,31 @@ class GymnasiumVecEnvAdapter(VecEnv):
 
 
 def make_sb3_vec_env(env_id: str, n_envs: int = 1, seed: int | None = None, env_kwargs: dict | None = None,
-                     vec_normalize: bool = False, normalize_kwargs: dict | None = None) -> VecEnv:
-    """An SB3 VecEnv of ``n_envs`` copies of ``env_id``: native batched when the id has one."""
+                     vec_normalize: bool = False, normalize_kwargs: dict | None = None,
+                     wrappers: list | None = None) -> VecEnv:
+    """An SB3 VecEnv of ``n_envs`` copies of ``env_id``: native batched when the id has one.
+
+    ``wrappers`` are wrapper specs (``navzoo.wrappers.apply_wrappers``); on a native env their
+    batched ``vector_class`` runs on a NextStep env under ``SameStepAutoreset``.
+    """
+    from navzoo.wrappers import SameStepAutoreset, apply_vector_wrappers, apply_wrappers
+
     if n_envs < 1:
         raise ValueError(f"n_envs={n_envs} must be >= 1")
     env_kwargs = dict(env_kwargs or {})
     spec = gym.spec(env_id)
     if spec.vector_entry_point is not None:
-        native = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point",
-                              autoreset_mode=AutoresetMode.SAME_STEP, **env_kwargs)
+        if wrappers:
+            native = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point",
+                                  autoreset_mode=AutoresetMode.NEXT_STEP, **env_kwargs)
+            native = SameStepAutoreset(apply_vector_wrappers(native, wrappers))
+        else:
+            native = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point",
+                                  autoreset_mode=AutoresetMode.SAME_STEP, **env_kwargs)
         venv: VecEnv = VecMonitor(GymnasiumVecEnvAdapter(native), info_keywords=INFO_KEYWORDS)
     else:  # make_vec_env wraps each env in a Monitor already
-        venv = make_vec_env(env_id, n_envs=n_envs, env_kwargs=env_kwargs)
+        venv = make_vec_env(env_id, n_envs=n_envs, env_kwargs=env_kwargs,
+                            wrapper_class=(lambda e: apply_wrappers(e, wrappers)) if wrappers else None)
     if seed is not None:
         venv.seed(seed)
     if vec_normalize:
