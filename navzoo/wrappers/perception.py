@@ -94,7 +94,8 @@ class BatchPerception:
         todo = set(range(b) if worlds is None else (int(i) for i in worlds))
         for i in range(b):
             if i not in todo and prev is not None:
-                rel_p[i], rel_v[i], radius[i], valid[i] = prev.rel_pos[i], prev.rel_vel[i], prev.radius[i], prev.valid[i]
+                rel_p[i], rel_v[i] = prev.rel_pos[i], prev.rel_vel[i]
+                radius[i], valid[i] = prev.radius[i], prev.valid[i]
                 continue
             pose = np.array([e.robot_pos[i, 0], e.robot_pos[i, 1], e.robot_theta[i]])
             tracks = self.trackers[i].step(e.ranges[i], pose)
