@@ -22,7 +22,7 @@ def steps_in(model_zip) -> int:
 
 
 def test_train_produces_a_complete_run_folder(tmp_path):
-    out = navzoo("train", "experiment=nav_td3", "seed=3", *tiny(tmp_path))
+    out = navzoo("train", "experiment=nav_td3", "seed=3", "curriculum=[]", *tiny(tmp_path))
     run = tmp_path / "nav_td3" / "3"
     for name in ("config.yaml", "final_model.zip", "eval.json", "checkpoints", "tb", ".hydra"):
         assert (run / name).exists(), name
@@ -34,11 +34,12 @@ def test_train_produces_a_complete_run_folder(tmp_path):
     acc = EventAccumulator(str(events[0].parent))
     acc.Reload()
     tags = set(acc.Tags()["scalars"])
-    assert {"charts/SPS", "rollout/collision_rate", "rollout/ep_rew_mean", "time/fps"} <= tags, tags
+    # SB3 dumps its own rollout/time tags on its episode-count schedule, which tiny runs may skip
+    assert {"charts/SPS", "rollout/collision_rate", "rollout/success_rate", "eval/success_rate"} <= tags, tags
     assert "final eval" in out.stdout
-    again = navzoo("train", "experiment=nav_td3", "seed=3", *tiny(tmp_path))
+    again = navzoo("train", "experiment=nav_td3", "seed=3", "curriculum=[]", *tiny(tmp_path))
     assert "complete" in again.stdout  # a finished run is left alone
-    longer = navzoo("train", "experiment=nav_td3", "seed=3", *tiny(tmp_path, steps=800))
+    longer = navzoo("train", "experiment=nav_td3", "seed=3", "curriculum=[]", *tiny(tmp_path, steps=800))
     assert "resuming" in longer.stdout and steps_in(run / "final_model.zip") == 800  # a larger budget continues
 
 
@@ -77,3 +78,19 @@ def test_unknown_override_key_fails_fast(tmp_path):
 def test_bad_env_keyword_names_the_key(tmp_path):
     out = navzoo("train", "+env.kwargs.num_obstacle=3", *tiny(tmp_path), check=False)
     assert out.returncode != 0 and "num_obstacle" in out.stderr
+
+
+def test_curriculum_stages_run_in_order_with_the_wrappers(tmp_path):
+    out = navzoo("train", "experiment=nav_td3_risk", *tiny(tmp_path, steps=600))
+    stages = [line for line in out.stdout.splitlines() if line.startswith("curriculum stage")]
+    assert len(stages) == 3 and "until step 60" in stages[0] and "num_obstacles" in stages[0]
+    assert "static" in stages[1] and "until step 600" in stages[2]
+    run = tmp_path / "nav_td3_risk" / "0"
+    assert steps_in(run / "final_model.zip") == 600
+    ev = json.loads((run / "eval.json").read_text())
+    assert ev["episodes"] == 3
+
+
+def test_curriculum_must_increase(tmp_path):
+    out = navzoo("train", "curriculum=[{until: 0.5},{until: 0.2}]", *tiny(tmp_path), check=False)
+    assert out.returncode != 0 and "increase" in out.stderr

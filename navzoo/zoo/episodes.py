@@ -62,7 +62,10 @@ def run_episodes(env_id: str, env_kwargs: dict, policy_spec: dict, seeds: list[i
 
     torch.set_num_threads(1)  # one process per core: intra-op threads would only contend
 
-    env = gym.make(env_id, **{**env_kwargs, "oracle_info": True})
+    from navzoo.wrappers import apply_wrappers
+
+    # the agent's perception modules (wrappers) travel with its spec; oracle_info only feeds the jerk metric
+    env = apply_wrappers(gym.make(env_id, **{**env_kwargs, "oracle_info": True}), policy_spec.get("env_wrappers"))
     policy = make_policy(policy_spec, env)
     records = [run_episode(env, policy, s) for s in seeds]
     env.close()

@@ -47,7 +47,8 @@ def spec_from_run(run_dir: str | Path) -> tuple[dict, dict, str, int]:
             raise CheckpointError(f"{run_dir} has neither final_model.zip nor a checkpoint")
     vecnorm = run_dir / "vecnormalize.pkl"
     spec = {"kind": "sb3", "path": str(model), "algo": cfg.agent.model._target_,
-            "vecnormalize": str(vecnorm) if vecnorm.is_file() else None}
+            "vecnormalize": str(vecnorm) if vecnorm.is_file() else None,
+            "env_wrappers": OmegaConf.to_container(cfg.get("wrappers", []), resolve=True)}
     return spec, OmegaConf.to_container(cfg.env.kwargs, resolve=True), str(cfg.name), int(cfg.seed)
 
 
@@ -64,9 +65,10 @@ def _check_policy(env_id: str, env_kwargs: dict, spec: dict) -> None:
     import gymnasium as gym
 
     import navzoo  # noqa: F401
+    from navzoo.wrappers import apply_wrappers
     from navzoo.zoo.policies import make_policy
 
-    env = gym.make(env_id, **env_kwargs)
+    env = apply_wrappers(gym.make(env_id, **env_kwargs), spec.get("env_wrappers"))
     make_policy(spec, env)
     env.close()
 

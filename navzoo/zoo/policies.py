@@ -1,7 +1,8 @@
 """Agents for evaluation, described by small picklable specs so worker processes can build them.
 
 Spec kinds: ``{"kind": "sb3", "path": ..., "algo": "stable_baselines3.TD3",
-"vecnormalize": path-or-None}``, ``{"kind": "dwa", "kwargs": {...}}``,
+"vecnormalize": path-or-None, "env_wrappers": [wrapper specs]}`` (the perception wrappers
+the model was trained with, applied to the evaluation env by ``zoo.episodes``), ``{"kind": "dwa", "kwargs": {...}}``,
 ``{"kind": "go_to_goal", "kwargs": {...}}`` and ``{"kind": "random"}``. Every built policy
 has SB3's ``predict(obs, state, episode_start, deterministic)`` call.
 """

@@ -39,22 +39,40 @@ def run_dir_for(cfg: DictConfig) -> Path:
     return Path(cfg.run_root) / str(cfg.name) / str(cfg.seed)
 
 
-def _make_env(cfg: DictConfig, n_envs: int, seed: int, evaluation: bool = False):
+def _make_env(cfg: DictConfig, n_envs: int, seed: int, evaluation: bool = False, stage_kwargs: dict | None = None):
     import navzoo  # noqa: F401  (registers the envs)
 
     norm = OmegaConf.to_container(cfg.env.normalize_kwargs, resolve=True)
     if evaluation:  # EvalCallback copies the training statistics into a frozen normaliser
         norm = {**norm, "training": False, "norm_reward": False}
-    return make_sb3_vec_env(cfg.env.id, n_envs=n_envs, seed=seed,
-                            env_kwargs=OmegaConf.to_container(cfg.env.kwargs, resolve=True),
-                            vec_normalize=bool(cfg.env.vec_normalize), normalize_kwargs=norm)
+    env_kwargs = {**OmegaConf.to_container(cfg.env.kwargs, resolve=True), **(stage_kwargs or {})}
+    return make_sb3_vec_env(cfg.env.id, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
+                            vec_normalize=bool(cfg.env.vec_normalize), normalize_kwargs=norm,
+                            wrappers=OmegaConf.to_container(cfg.wrappers, resolve=True))
+
+
+def curriculum_stages(cfg: DictConfig) -> list[tuple[int, dict]]:
+    """(end step, env keyword overrides) per stage; the last stage is the experiment's env itself.
+
+    ``curriculum`` entries are ``{until: fraction of total_timesteps, kwargs: {...}}`` in order.
+    """
+    total = int(cfg.agent.total_timesteps)
+    stages, last = [], 0.0
+    for entry in cfg.get("curriculum") or []:
+        until = float(entry["until"])
+        if not last < until < 1.0:
+            raise ValueError(f"curriculum 'until' values must increase within (0, 1); got {until} after {last}")
+        stages.append((int(round(until * total)), OmegaConf.to_container(entry.get("kwargs", {}), resolve=True)))
+        last = until
+    return [*stages, (total, {})]
 
 
 def _final_eval(cfg: DictConfig, run_dir: Path, model_path: Path, vecnorm: Path | None) -> dict:
     n = int(cfg.callbacks.final_eval_episodes)
     seeds = list(range(int(cfg.callbacks.eval_seed) + 100_000, int(cfg.callbacks.eval_seed) + 100_000 + n))
     spec = {"kind": "sb3", "path": str(model_path), "algo": cfg.agent.model._target_,
-            "vecnormalize": str(vecnorm) if vecnorm else None}
+            "vecnormalize": str(vecnorm) if vecnorm else None,
+            "env_wrappers": OmegaConf.to_container(cfg.wrappers, resolve=True)}
     env_kwargs = OmegaConf.to_container(cfg.env.kwargs, resolve=True)
     records = evaluate_cells(cfg.env.id, [("train_env", env_kwargs, seeds)], spec, workers=0, progress=False)
     result = {"experiment": cfg.name, "seed": int(cfg.seed), "env_id": cfg.env.id, "env_kwargs": env_kwargs,
@@ -81,7 +99,10 @@ def run_training(cfg: DictConfig) -> dict:
     torch.set_num_threads(int(cfg.torch_threads))
 
     n_envs, seed = int(cfg.env.n_envs), int(cfg.seed)
-    venv = _make_env(cfg, n_envs, seed)
+    stages = curriculum_stages(cfg)
+    done_before = latest_checkpoint(ckpt_dir)[1] if cfg.resume else 0
+    stage = next(k for k, (end, _) in enumerate(stages) if end > done_before or k == len(stages) - 1)
+    venv = _make_env(cfg, n_envs, seed, stage_kwargs=stages[stage][1])
     eval_env = _make_env(cfg, 1, int(cfg.callbacks.eval_seed), evaluation=True)
     algo = algorithm_class(cfg.agent)
     ckpt, done_steps = latest_checkpoint(ckpt_dir) if cfg.resume else (None, 0)
@@ -106,16 +127,30 @@ def run_training(cfg: DictConfig) -> dict:
         EvalCallback(eval_env, n_eval_episodes=int(cb.n_eval_episodes), eval_freq=max(int(cb.eval_freq) // n_envs, 1),
                      log_path=str(run_dir / "eval"), deterministic=True, warn=False, verbose=0),
     ])
-    remaining = total - int(model.num_timesteps)
     t0 = time.perf_counter()
-    if remaining > 0:
+    fresh = ckpt is None
+    for k in range(stage, len(stages)):
+        end, kwargs = stages[k]
+        if k > stage:  # next curriculum stage: same model and replay buffer, new worlds
+            previous = venv
+            venv = _make_env(cfg, n_envs, seed + 1000 * k, stage_kwargs=kwargs)
+            if isinstance(venv, VecNormalize) and isinstance(previous, VecNormalize):
+                venv.obs_rms, venv.ret_rms = previous.obs_rms, previous.ret_rms
+            model.set_env(venv)
+            previous.close()
+        remaining = end - int(model.num_timesteps)
+        if remaining <= 0:
+            continue
+        if len(stages) > 1:
+            print(f"curriculum stage {k + 1}/{len(stages)} until step {end}: {kwargs or 'experiment env'}")
         try:
             model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=bool(cb.progress_bar),
-                        reset_num_timesteps=ckpt is None, tb_log_name="train")
+                        reset_num_timesteps=fresh, tb_log_name="train")
         except KeyboardInterrupt:
             path = checkpoints.save_now()
             print(f"\ninterrupted: checkpoint written to {path}; rerun the same command to resume", file=sys.stderr)
             raise SystemExit(130) from None
+        fresh = False
     train_seconds = time.perf_counter() - t0
     checkpoints.save_now()
     model.save(final_path)

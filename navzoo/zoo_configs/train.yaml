@@ -2,13 +2,13 @@
 #   navzoo train experiment=nav_td3 seed=3
 #   navzoo train -m seed=0,1,2      (parallel with the joblib launcher; hydra/launcher=navzoo_slurm for SLURM)
 defaults:
+  - _self_  # first: the groups and the experiment preset override the values below
   - env: nav2d
   - agent: td3
   - wrappers: none
   - callbacks: default
   - experiment: nav_td3
   - override hydra/launcher: navzoo_joblib  # -m sweeps run in parallel local processes
-  - _self_
 
 seed: 0
 # run folder: <run_root>/<name>/<seed>/ (name comes from the experiment)
@@ -25,3 +25,6 @@ hydra:
   sweep:
     dir: ${run_root}/${name}
     subdir: ${seed}
+# training curriculum of worlds: [{until: fraction of total_timesteps, kwargs: {env keywords}}, ...];
+# the last stage is the experiment's env itself. Empty: no curriculum.
+curriculum: []
