@@ -4,7 +4,8 @@ Beams that return within range are turned into points ``r (cos phi, sin phi)`` i
 sensor frame. Consecutive points belong to the same cluster unless they are further apart
 than ``max(gap, gap_factor * r * dphi)`` (an adaptive break-point detector: the spacing of
 returns from one surface grows with range), or a beam in between returned nothing. The
-scan is circular, so a cluster may wrap from the last beam to the first.
+scan is circular (beams evenly spaced over 360 deg), so a cluster may wrap from the last
+beam to the first.
 
 Each cluster is described by its centre and a radius. A disc seen from outside returns
 points on its near arc, which spans almost a half circle, so a least-squares circle fit is
@@ -57,19 +58,22 @@ def cluster_scan(ranges, angles, max_range: float, gap: float = 0.15, gap_factor
     if not hit.any():
         return empty
     n = len(ranges)
-    # rotate the scan so that it starts just after a break: clusters then never wrap
-    pts = np.stack([ranges * np.cos(angles), ranges * np.sin(angles)], -1)
-    step = np.abs(np.diff(np.append(angles, angles[0] + 2 * np.pi))).mean() if n > 1 else 0.0
-    nxt = np.roll(np.arange(n), -1)
-    jump = np.sqrt(((pts[nxt] - pts) ** 2).sum(-1))
+    # consecutive returns further apart than the adaptive gap end a cluster
+    pts = np.empty((n, 2))
+    pts[:, 0], pts[:, 1] = ranges * np.cos(angles), ranges * np.sin(angles)
+    step = 2.0 * np.pi / n
+    nxt = np.arange(1, n + 1) % n
+    d = pts[nxt] - pts
+    jump = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
     limit = np.maximum(gap, gap_factor * ranges * step)
     breaks_after = ~hit | ~hit[nxt] | (jump > limit)  # a cluster ends after beam i
     if not breaks_after.any():  # one closed ring of returns (robot in a small room): treat as static
         centre = pts.mean(0)
         return ScanClusters(centre[None], np.array([np.sqrt(((pts - centre) ** 2).sum(-1)).max()]),
                             np.array([n]), np.array([True]))
+    # start the scan just after a break so that no cluster wraps around the last beam
     start = (int(np.flatnonzero(breaks_after)[-1]) + 1) % n
-    order = np.roll(np.arange(n), -start)
+    order = (np.arange(n) + start) % n
     hit_o, pts_o, brk_o = hit[order], pts[order], breaks_after[order]
     label = np.concatenate([[0], np.cumsum(brk_o[:-1])])
     label, pts_o = label[hit_o], pts_o[hit_o]

@@ -122,7 +122,9 @@ class MultiObstacleTracker:
         self.x, self.P, self.ids = self.x[alive], self.P[alive], self.ids[alive]
         self.hits, self.misses, self.radius = self.hits[alive], self.misses[alive], self.radius[alive]
         # birth
-        new = np.setdiff1d(np.arange(len(z)), matched_d)
+        unmatched = np.ones(len(z), dtype=bool)
+        unmatched[matched_d] = False
+        new = np.flatnonzero(unmatched)
         if len(new):
             k = len(new)
             self.x = np.concatenate([self.x, np.concatenate([z[new], np.zeros((k, 2))], 1)])
