@@ -41,14 +41,16 @@ def load_results(results_dir: str | Path) -> dict[str, dict[str, list[dict]]]:
 
 
 def _interval(scores: np.ndarray, aggregate, reps: int, seed: int) -> tuple[float, float, float]:
-    import warnings
-
     from rliable import library as rly
 
-    with warnings.catch_warnings():  # arch warns about rliable's RandomState argument
-        warnings.simplefilter("ignore", FutureWarning)
-        point, ci = rly.get_interval_estimates({"x": scores}, lambda x: np.array([aggregate(x)]), reps=reps,
-                                               random_state=np.random.RandomState(seed))
+    # rliable's StratifiedBootstrap draws from numpy's global generator (its random_state
+    # argument only reaches arch), so seed that, and restore it afterwards
+    state = np.random.get_state()  # noqa: NPY002 (the legacy global generator is what rliable uses)
+    np.random.seed(seed)  # noqa: NPY002
+    try:
+        point, ci = rly.get_interval_estimates({"x": scores}, lambda x: np.array([aggregate(x)]), reps=reps)
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
     return float(point["x"][0]), float(ci["x"][0, 0]), float(ci["x"][1, 0])
 
 
