@@ -7,7 +7,9 @@ import pytest
 
 from navzoo.core.raycast import cast_rays_numpy
 from navzoo.envs.nav2d.lidar import beam_offsets
-from navzoo.estimators.tracking import LaserObstacleTracker, MultiObstacleTracker, cluster_scan, relative_states
+from navzoo.estimators.tracking.clustering import cluster_scan
+from navzoo.estimators.tracking.laser_tracker import LaserObstacleTracker
+from navzoo.estimators.tracking.tracker import MultiObstacleTracker, relative_states
 
 OFFSETS = beam_offsets(180)
 WALLS = np.array([[[-10, -10, 10, -10], [10, -10, 10, 10], [10, 10, -10, 10], [-10, 10, -10, -10]]], float)

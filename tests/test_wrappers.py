@@ -115,3 +115,20 @@ def test_sb3_env_with_wrappers_and_bad_specs():
         CollisionProbability(gym.make("Pendulum-v1"))
     with pytest.raises(ValueError, match="NextStep"):
         apply_vector_wrappers(gym.make_vec(ID, num_envs=2, autoreset_mode="SameStep"), SPECS[:1])
+
+
+def test_batch_perception_modes_and_oracle_range():
+    from navzoo.wrappers.perception import BatchPerception, engine_of
+
+    env = gym.make(ID, num_obstacles=8)
+    env.reset(seed=2)
+    engine = engine_of(env)
+    with pytest.raises(ValueError, match="mode"):
+        BatchPerception(engine, mode="radar")
+    view = BatchPerception(engine, mode="oracle").update()
+    gap = np.linalg.norm(view.rel_pos[0], axis=1) - view.radius[0]
+    np.testing.assert_array_equal(view.valid[0], gap <= 3.5)  # what the laser could see
+    assert view.scan_points.shape == (1, 180, 2)
+    laser = BatchPerception(engine, mode="laser")
+    assert not laser.update().valid.any()  # a track needs two hits before it is confirmed
+    assert laser.update().valid.any() == view.valid.any()

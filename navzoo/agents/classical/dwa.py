@@ -30,6 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from navzoo.agents.classical.observation import as_batch, require_layout
+
 __all__ = ["DynamicWindowApproach", "RobotLimits"]
 
 
@@ -58,9 +60,7 @@ class DynamicWindowApproach:
     def __init__(self, layout: dict, limits: RobotLimits, horizon: float = 2.0, n_v: int = 7, n_w: int = 15,
                  alpha: float = 0.8, beta: float = 0.2, gamma: float = 0.1, safety_margin: float = 0.05,
                  clearance_cap: float = 1.0):
-        for name in ("sectors", "heading", "goal_distance", "velocity"):
-            if name not in layout:
-                raise ValueError(f"layout has no {name!r} slice; got keys {sorted(layout)}")
+        require_layout(layout, ("sectors", "heading", "goal_distance", "velocity"))
         if horizon <= 0 or n_v < 2 or n_w < 2:
             raise ValueError(f"horizon={horizon}, n_v={n_v}, n_w={n_w} must be > 0, >= 2, >= 2")
         self.layout, self.limits = layout, limits
@@ -124,11 +124,7 @@ class DynamicWindowApproach:
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         """Normalised actions for flat observations (D,) or (B, D); returns (action, state)."""
-        obs = np.asarray(observation, dtype=np.float64)
-        single = obs.ndim == 1
-        obs = np.atleast_2d(obs)
-        if not np.isfinite(obs).all():
-            raise ValueError("observation contains NaN or inf")
+        obs, single = as_batch(observation)
         lim = self.limits
         twists = np.array([self._plan(o) for o in obs])
         a_v = 2.0 * (twists[:, 0] - lim.v_min) / (lim.v_max - lim.v_min) - 1.0

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from navzoo.agents.classical.observation import as_batch, require_layout
+
 __all__ = ["GapFollowingGoToGoal"]
 
 
@@ -26,9 +28,7 @@ class GapFollowingGoToGoal:
 
     def __init__(self, layout: dict, clear_range: float = 0.3, slow_range: float = 0.35,
                  k_w: float = 1.5, max_turn: float = np.radians(120.0)):
-        for name in ("sectors", "heading"):
-            if name not in layout:
-                raise ValueError(f"layout has no {name!r} slice; got keys {sorted(layout)}")
+        require_layout(layout, ("sectors", "heading"))
         if not 0.0 < clear_range < 1.0:
             raise ValueError(f"clear_range={clear_range} must lie in (0, 1)")
         self.layout = layout
@@ -48,11 +48,7 @@ class GapFollowingGoToGoal:
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         """Actions (B, 2) or (2,) for flat observations (B, D) or (D,); returns (action, state)."""
-        obs = np.asarray(observation, dtype=np.float64)
-        single = obs.ndim == 1
-        obs = np.atleast_2d(obs)
-        if not np.isfinite(obs).all():
-            raise ValueError("observation contains NaN or inf")
+        obs, single = as_batch(observation)
         sectors = obs[:, self.layout["sectors"]]
         sin_e, cos_e = obs[:, self.layout["heading"]].T
         bearing = np.arctan2(sin_e, cos_e)
