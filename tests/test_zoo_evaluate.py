@@ -92,3 +92,16 @@ def test_space_mismatch_names_the_space(trained_run, tmp_path):
     with pytest.raises(Exception, match="observation_space"):
         evaluate("nav_paper_small", spec, "x", env_kwargs={"num_sectors": 18}, episodes=1, workers=0,
                  out_dir=tmp_path, progress=False)
+
+
+@pytest.mark.parametrize("name", ["nav_td3", "nav_td3_risk"])
+def test_shipped_checkpoints_evaluate(name, tmp_path):
+    from .zoo_helpers import ROOT
+
+    run = ROOT / "benchmarks" / "checkpoints" / name
+    assert (run / "final_model.zip").stat().st_size < 5 * 2**20
+    spec, env_kwargs, experiment, seed = spec_from_run(run)
+    assert experiment == name and (spec["env_wrappers"] != []) == (name == "nav_td3_risk")
+    result, _ = evaluate("nav_paper_small", spec, experiment, seed, env_kwargs, episodes=1, workers=0,
+                         out_dir=tmp_path, progress=False)
+    assert len(result["cells"]) == 8
