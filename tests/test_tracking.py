@@ -96,3 +96,18 @@ def test_relative_states_rotate_into_the_robot_frame():
                                    np.array([0.0, 0.5]))
     np.testing.assert_allclose(rel_p, [[1.0, 0.0]], atol=1e-12)  # straight ahead of a robot facing +y
     np.testing.assert_allclose(rel_v, [[0.5, 0.0]], atol=1e-12)
+
+
+def test_numba_clustering_matches_numpy_reference():
+    from navzoo.estimators.tracking.clustering import cluster_scan_numpy
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        discs = np.concatenate([rng.uniform(-3, 3, (6, 2)), rng.uniform(0.15, 0.4, (6, 1))], 1)
+        pose = (rng.uniform(-8, 8), rng.uniform(-8, 8), rng.uniform(-np.pi, np.pi))
+        ranges = scan(discs + np.array([pose[0], pose[1], 0.0]), pose=pose, noise=0.01, rng=rng)
+        a, b = cluster_scan(ranges, OFFSETS, 3.5), cluster_scan_numpy(ranges, OFFSETS, 3.5)
+        np.testing.assert_array_equal(a.sizes, b.sizes)
+        np.testing.assert_array_equal(a.static, b.static)
+        np.testing.assert_allclose(a.centres, b.centres, atol=1e-9)
+        np.testing.assert_allclose(a.radii, b.radii, atol=1e-9)

@@ -25,7 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ScanClusters", "cluster_scan"]
+from navzoo.core.raycast import HAVE_NUMBA
+
+__all__ = ["ScanClusters", "cluster_scan", "cluster_scan_numpy"]
 
 
 @dataclass(frozen=True)
@@ -45,8 +47,31 @@ class ScanClusters:
 
 
 def cluster_scan(ranges, angles, max_range: float, gap: float = 0.15, gap_factor: float = 3.0,
-                 min_points: int = 2, max_extent: float = 0.9) -> ScanClusters:
-    """Clusters of a scan given as ranges (n,) at sensor-frame beam angles (n,)."""
+                 min_points: int = 2, max_extent: float = 0.9, backend: str = "numba") -> ScanClusters:
+    """Clusters of a scan given as ranges (n,) at sensor-frame beam angles (n,).
+
+    ``backend="numba"`` runs one compiled pass (the tracker's hot path, ~10x faster than the
+    ~50 small numpy calls of ``cluster_scan_numpy``, which stays as the tested reference).
+    """
+    if backend == "numpy" or not HAVE_NUMBA:
+        return cluster_scan_numpy(ranges, angles, max_range, gap, gap_factor, min_points, max_extent)
+    if backend != "numba":
+        raise ValueError(f"backend={backend!r} is not one of ['numba', 'numpy']")
+    ranges = np.ascontiguousarray(ranges, dtype=np.float64)
+    angles = np.ascontiguousarray(angles, dtype=np.float64)
+    if ranges.shape != angles.shape or ranges.ndim != 1:
+        raise ValueError(f"ranges {ranges.shape} and angles {angles.shape} must be equal 1-D shapes")
+    if not np.isfinite(ranges).all():
+        raise ValueError("ranges contain NaN or inf")
+    centres, radii, sizes, static = _cluster_kernel(ranges, np.cos(angles), np.sin(angles), float(max_range),
+                                                    float(gap), float(gap_factor), int(min_points),
+                                                    float(max_extent))
+    return ScanClusters(centres, radii, sizes, static)
+
+
+def cluster_scan_numpy(ranges, angles, max_range: float, gap: float = 0.15, gap_factor: float = 3.0,
+                       min_points: int = 2, max_extent: float = 0.9) -> ScanClusters:
+    """Reference implementation of ``cluster_scan`` in vectorised numpy."""
     ranges = np.asarray(ranges, dtype=np.float64)
     angles = np.asarray(angles, dtype=np.float64)
     if ranges.shape != angles.shape or ranges.ndim != 1:
@@ -120,3 +145,107 @@ def _fit_circles(label, pts, k):
     with np.errstate(invalid="ignore"):
         radii = np.sqrt((centres**2).sum(-1) - sol[:, 2])
     return centres, radii
+
+
+if HAVE_NUMBA:
+    import math
+
+    import numba
+
+    @numba.njit(cache=True)
+    def _cluster_kernel(ranges, cos_a, sin_a, max_range, gap, gap_factor, min_points, max_extent):  # pragma: no cover
+        n = ranges.shape[0]
+        xs, ys = ranges * cos_a, ranges * sin_a
+        hit = ranges < max_range * (1.0 - 1e-6)
+        step = 2.0 * math.pi / n
+        brk = np.zeros(n, dtype=np.bool_)
+        last = -1
+        for i in range(n):
+            j = (i + 1) % n
+            dx, dy = xs[j] - xs[i], ys[j] - ys[i]
+            limit = max(gap, gap_factor * ranges[i] * step)
+            brk[i] = (not hit[i]) or (not hit[j]) or math.sqrt(dx * dx + dy * dy) > limit
+            if brk[i]:
+                last = i
+        empty2 = np.zeros((0, 2))
+        if not hit.any():
+            return empty2, np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.bool_)
+        label = -np.ones(n, dtype=np.int64)
+        if last < 0:  # a closed ring of returns: one static cluster
+            label[:] = 0
+            k = 1
+            start = 0
+        else:
+            start = (last + 1) % n
+            k = 0
+            for t in range(n):
+                i = (start + t) % n
+                if hit[i]:
+                    label[i] = k
+                if brk[i]:
+                    k += 1
+        s = np.zeros((k, 10))  # count, x, y, xx, xy, yy, xw, yw, w, unused
+        for i in range(n):
+            c = label[i]
+            if c < 0:
+                continue
+            x, y = xs[i], ys[i]
+            w = x * x + y * y
+            s[c, 0] += 1.0
+            s[c, 1] += x
+            s[c, 2] += y
+            s[c, 3] += x * x
+            s[c, 4] += x * y
+            s[c, 5] += y * y
+            s[c, 6] += x * w
+            s[c, 7] += y * w
+            s[c, 8] += w
+        spread = np.zeros(k)
+        for i in range(n):
+            c = label[i]
+            if c < 0:
+                continue
+            mx, my = s[c, 1] / s[c, 0], s[c, 2] / s[c, 0]
+            spread[c] = max(spread[c], math.sqrt((xs[i] - mx) ** 2 + (ys[i] - my) ** 2))
+        keep = 0
+        for c in range(k):
+            if s[c, 0] >= min_points:
+                keep += 1
+        centres = np.zeros((keep, 2))
+        radii = np.zeros(keep)
+        sizes = np.zeros(keep, dtype=np.int64)
+        static = np.zeros(keep, dtype=np.bool_)
+        q = 0
+        for c in range(k):
+            cnt = s[c, 0]
+            if cnt < min_points:
+                continue
+            mx, my = s[c, 1] / cnt, s[c, 2] / cnt
+            norm = max(math.sqrt(mx * mx + my * my), 1e-9)
+            fx, fy, fr = mx + spread[c] * mx / norm, my + spread[c] * my / norm, spread[c]
+            if last < 0:
+                fx, fy = mx, my
+            elif cnt >= 4:
+                # Kasa fit: [[xx, xy, x], [xy, yy, y], [x, y, n]] [D, E, F]^T = -[xw, yw, w]^T (Cramer's rule)
+                a11, a12, a13, a22, a23, a33 = s[c, 3], s[c, 4], s[c, 1], s[c, 5], s[c, 2], cnt
+                b1, b2, b3 = -s[c, 6], -s[c, 7], -s[c, 8]
+                c11, c12, c13 = a22 * a33 - a23 * a23, a12 * a33 - a23 * a13, a12 * a23 - a22 * a13
+                det = a11 * c11 - a12 * c12 + a13 * c13
+                if abs(det) > 1e-12:
+                    d_ = (b1 * c11 - a12 * (b2 * a33 - a23 * b3) + a13 * (b2 * a23 - a22 * b3)) / det
+                    e_ = (a11 * (b2 * a33 - a23 * b3) - b1 * c12 + a13 * (a12 * b3 - b2 * a13)) / det
+                    f_ = (a11 * (a22 * b3 - b2 * a23) - a12 * (a12 * b3 - b2 * a13) + b1 * c13) / det
+                    cx, cy = -0.5 * d_, -0.5 * e_
+                    r2 = cx * cx + cy * cy - f_
+                    if r2 > 0:
+                        r = math.sqrt(r2)
+                        behind = cx * mx + cy * my > mx * mx + my * my
+                        near = math.sqrt((cx - mx) ** 2 + (cy - my) ** 2) < 1.5 * max(spread[c], 0.05)
+                        if 0.02 < r < max_extent and behind and near:
+                            fx, fy, fr = cx, cy, r
+            centres[q, 0], centres[q, 1] = fx, fy
+            radii[q] = fr
+            sizes[q] = int(cnt)
+            static[q] = spread[c] > max_extent or last < 0
+            q += 1
+        return centres, radii, sizes, static
