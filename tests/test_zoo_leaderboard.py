@@ -42,13 +42,14 @@ def test_iqm_over_seeds_and_single_seed_fallback(tmp_path):
 def test_leaderboard_markdown_and_plot(tmp_path):
     results = [fake_result("td3_risk", s, dict(zip(CELLS, [0.9, 0.7, 0.8, 0.6]))) for s in range(3)]
     results += [fake_result("dwa", 0, dict(zip(CELLS, [0.5, 0.1, 0.2, 0.0])))]
+    results[-1]["note"] = "the classical baseline"
     out = write_leaderboard(write(tmp_path, results), tmp_path / "LEADERBOARD.md", reps=300)
     text = out.read_text()
     assert "## toy" in text and "| td3_risk | 3 |" in text and "| dwa | 1 |" in text
     assert "0.90 [" in text and "overall" in text
     png = tmp_path / "results" / "toy_success.png"
     assert png.is_file() and png.stat().st_size > 1000
-    assert "toy_success.png" in text
+    assert "toy_success.png" in text and "- `dwa`: the classical baseline" in text
 
 
 def test_bad_result_files_are_named(tmp_path):

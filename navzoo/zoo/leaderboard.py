@@ -145,6 +145,9 @@ def write_leaderboard(results_dir: str | Path = "benchmarks/results",
             cells = " | ".join(f"{agg['rates'][c]['collision_rate']:.2f} / {agg['rates'][c]['timeout_rate']:.2f}"
                                for c in agg["cells"])
             lines.append(f"| {name} | {cells} |")
+        notes = {name: runs[0]["note"] for name, runs in sorted(experiments.items()) if runs[0].get("note")}
+        if notes:
+            lines += ["", "Notes:", ""] + [f"- `{name}`: {note}" for name, note in notes.items()]
         plot = _plot(suite, aggs, results_dir / f"{suite}_success.png")
         if plot is not None:
             rel = plot.relative_to(out.parent) if plot.is_relative_to(out.parent) else plot
