@@ -82,6 +82,23 @@ def _final_eval(cfg: DictConfig, run_dir: Path, model_path: Path, vecnorm: Path 
     return result
 
 
+def _load_or_build(cfg: DictConfig, venv, ckpt: Path | None, done_steps: int, run_dir: Path):
+    """The model to train: resumed from ``ckpt`` (with replay buffer and VecNormalize stats) or fresh."""
+    if ckpt is None:
+        return build_model(cfg.agent, venv, int(cfg.seed), tensorboard_log=str(run_dir / "tb")), venv
+    ckpt_dir = ckpt.parent
+    if isinstance(venv, VecNormalize):
+        stats = ckpt_dir / f"vecnormalize_{done_steps}.pkl"
+        if stats.exists():
+            venv = VecNormalize.load(str(stats), venv.venv)
+    model = load_model(ckpt, algorithm_class(cfg.agent), env=venv, tensorboard_log=str(run_dir / "tb"))
+    buffer = ckpt_dir / "replay_buffer.pkl"
+    if isinstance(model, OffPolicyAlgorithm) and buffer.exists():
+        model.load_replay_buffer(buffer)
+    print(f"resuming {run_dir} from {ckpt.name} ({model.num_timesteps} steps)")
+    return model, venv
+
+
 def run_training(cfg: DictConfig) -> dict:
     """Train (or resume) the run described by ``cfg``; returns the final evaluation."""
     run_dir = run_dir_for(cfg)
@@ -100,24 +117,11 @@ def run_training(cfg: DictConfig) -> dict:
 
     n_envs, seed = int(cfg.env.n_envs), int(cfg.seed)
     stages = curriculum_stages(cfg)
-    done_before = latest_checkpoint(ckpt_dir)[1] if cfg.resume else 0
-    stage = next(k for k, (end, _) in enumerate(stages) if end > done_before or k == len(stages) - 1)
+    ckpt, done_steps = latest_checkpoint(ckpt_dir) if cfg.resume else (None, 0)
+    stage = next(k for k, (end, _) in enumerate(stages) if end > done_steps or k == len(stages) - 1)
     venv = _make_env(cfg, n_envs, seed, stage_kwargs=stages[stage][1])
     eval_env = _make_env(cfg, 1, int(cfg.callbacks.eval_seed), evaluation=True)
-    algo = algorithm_class(cfg.agent)
-    ckpt, done_steps = latest_checkpoint(ckpt_dir) if cfg.resume else (None, 0)
-    if ckpt is not None:
-        if isinstance(venv, VecNormalize):
-            stats = ckpt_dir / f"vecnormalize_{done_steps}.pkl"
-            if stats.exists():
-                venv = VecNormalize.load(str(stats), venv.venv)
-        model = load_model(ckpt, algo, env=venv, tensorboard_log=str(run_dir / "tb"))
-        buffer = ckpt_dir / "replay_buffer.pkl"
-        if isinstance(model, OffPolicyAlgorithm) and buffer.exists():
-            model.load_replay_buffer(buffer)
-        print(f"resuming {run_dir} from {ckpt.name} ({model.num_timesteps} steps)")
-    else:
-        model = build_model(cfg.agent, venv, seed, tensorboard_log=str(run_dir / "tb"))
+    model, venv = _load_or_build(cfg, venv, ckpt, done_steps, run_dir)
 
     cb = cfg.callbacks
     checkpoints = RunCheckpointCallback(ckpt_dir, int(cb.checkpoint_freq), keep=int(cb.keep_checkpoints))
