@@ -46,6 +46,17 @@ class ScanClusters:
         return ScanClusters(self.centres[keep], self.radii[keep], self.sizes[keep], self.static[keep])
 
 
+def _checked(ranges, angles):
+    """Contiguous float64 copies of a scan; bad shapes or NaN/inf raise ``ValueError``."""
+    ranges = np.ascontiguousarray(ranges, dtype=np.float64)
+    angles = np.ascontiguousarray(angles, dtype=np.float64)
+    if ranges.shape != angles.shape or ranges.ndim != 1:
+        raise ValueError(f"ranges {ranges.shape} and angles {angles.shape} must be equal 1-D shapes")
+    if not np.isfinite(ranges).all():
+        raise ValueError("ranges contain NaN or inf")
+    return ranges, angles
+
+
 def cluster_scan(ranges, angles, max_range: float, gap: float = 0.15, gap_factor: float = 3.0,
                  min_points: int = 2, max_extent: float = 0.9, backend: str = "numba") -> ScanClusters:
     """Clusters of a scan given as ranges (n,) at sensor-frame beam angles (n,).
@@ -57,12 +68,7 @@ def cluster_scan(ranges, angles, max_range: float, gap: float = 0.15, gap_factor
         return cluster_scan_numpy(ranges, angles, max_range, gap, gap_factor, min_points, max_extent)
     if backend != "numba":
         raise ValueError(f"backend={backend!r} is not one of ['numba', 'numpy']")
-    ranges = np.ascontiguousarray(ranges, dtype=np.float64)
-    angles = np.ascontiguousarray(angles, dtype=np.float64)
-    if ranges.shape != angles.shape or ranges.ndim != 1:
-        raise ValueError(f"ranges {ranges.shape} and angles {angles.shape} must be equal 1-D shapes")
-    if not np.isfinite(ranges).all():
-        raise ValueError("ranges contain NaN or inf")
+    ranges, angles = _checked(ranges, angles)
     centres, radii, sizes, static = _cluster_kernel(ranges, np.cos(angles), np.sin(angles), float(max_range),
                                                     float(gap), float(gap_factor), int(min_points),
                                                     float(max_extent))
@@ -72,12 +78,7 @@ def cluster_scan(ranges, angles, max_range: float, gap: float = 0.15, gap_factor
 def cluster_scan_numpy(ranges, angles, max_range: float, gap: float = 0.15, gap_factor: float = 3.0,
                        min_points: int = 2, max_extent: float = 0.9) -> ScanClusters:
     """Reference implementation of ``cluster_scan`` in vectorised numpy."""
-    ranges = np.asarray(ranges, dtype=np.float64)
-    angles = np.asarray(angles, dtype=np.float64)
-    if ranges.shape != angles.shape or ranges.ndim != 1:
-        raise ValueError(f"ranges {ranges.shape} and angles {angles.shape} must be equal 1-D shapes")
-    if not np.isfinite(ranges).all():
-        raise ValueError("ranges contain NaN or inf")
+    ranges, angles = _checked(ranges, angles)
     empty = ScanClusters(np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=int), np.zeros(0, dtype=bool))
     hit = ranges < max_range * (1.0 - 1e-6)
     if not hit.any():
