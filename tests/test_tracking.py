@@ -111,3 +111,14 @@ def test_numba_clustering_matches_numpy_reference():
         np.testing.assert_array_equal(a.static, b.static)
         np.testing.assert_allclose(a.centres, b.centres, atol=1e-9)
         np.testing.assert_allclose(a.radii, b.radii, atol=1e-9)
+
+
+def test_relative_states_batched_equals_per_robot():
+    rng = np.random.default_rng(5)
+    pos, vel = rng.normal(size=(3, 4, 2)), rng.normal(size=(3, 4, 2))
+    poses, speeds = rng.normal(size=(3, 3)), rng.normal(size=(3, 2))
+    bp, bv = relative_states(pos, vel, poses, speeds)
+    for i in range(3):
+        p, v = relative_states(pos[i], vel[i], poses[i], speeds[i])
+        np.testing.assert_allclose(bp[i], p, atol=1e-12)
+        np.testing.assert_allclose(bv[i], v, atol=1e-12)

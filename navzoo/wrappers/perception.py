@@ -73,12 +73,9 @@ class BatchPerception:
         speed = np.stack([e.v * np.cos(e.robot_theta), e.v * np.sin(e.robot_theta)], -1)  # (B, 2) odometry
         pts = e.ranges[:, :, None] * np.stack([self._cos, self._sin], -1)[None]
         if self.mode == "oracle":
-            c, s = np.cos(e.robot_theta)[:, None], np.sin(e.robot_theta)[:, None]
-            d = e.obstacle_pos - e.robot_pos[:, None]
-            u = e.obstacle_vel - speed[:, None]
-            rel_p = np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], -1)
-            rel_v = np.stack([c * u[..., 0] + s * u[..., 1], -s * u[..., 0] + c * u[..., 1]], -1)
-            gap = np.sqrt((d * d).sum(-1)) - e.obstacle_radius
+            poses = np.concatenate([e.robot_pos, e.robot_theta[:, None]], -1)
+            rel_p, rel_v = relative_states(e.obstacle_pos, e.obstacle_vel, poses, speed)
+            gap = np.sqrt((rel_p * rel_p).sum(-1)) - e.obstacle_radius
             view = ObstacleView(rel_p, rel_v, e.obstacle_radius.copy(), gap <= cfg.laser_range, pts)
         else:
             view = self._laser_view(speed, pts, worlds)

@@ -48,15 +48,20 @@ def to_world(points, pose) -> np.ndarray:
 
 
 def relative_states(positions, velocities, pose, robot_velocity) -> tuple[np.ndarray, np.ndarray]:
-    """World-frame obstacle positions/velocities (N, 2) as robot-frame relative position and velocity.
+    """World-frame obstacle positions/velocities as robot-frame relative position and velocity.
 
-    ``robot_velocity`` is the robot's world-frame velocity vector (2,).
+    One robot: positions (N, 2), pose (3,) = (x, y, theta), robot_velocity (2,) (its
+    world-frame velocity vector). Batched: (B, N, 2), (B, 3) and (B, 2).
     """
-    c, s = np.cos(pose[2]), np.sin(pose[2])
-    rot = np.array([[c, s], [-s, c]])  # world -> robot
-    rel_p = (np.asarray(positions) - np.asarray(pose[:2])) @ rot.T
-    rel_v = (np.asarray(velocities) - np.asarray(robot_velocity)) @ rot.T
-    return rel_p, rel_v
+    pose = np.asarray(pose, dtype=np.float64)
+    c, s = np.cos(pose[..., 2])[..., None], np.sin(pose[..., 2])[..., None]
+    d = np.asarray(positions, dtype=np.float64) - pose[..., None, :2]
+    u = np.asarray(velocities, dtype=np.float64) - np.asarray(robot_velocity, dtype=np.float64)[..., None, :]
+
+    def to_robot(w):  # rotate world-frame vectors by -theta
+        return np.stack([c * w[..., 0] + s * w[..., 1], -s * w[..., 0] + c * w[..., 1]], -1)
+
+    return to_robot(d), to_robot(u)
 
 
 class MultiObstacleTracker:
