@@ -8,7 +8,8 @@ still shows its sampling uncertainty. The ``overall`` column aggregates all cell
 are the bootstrap strata). A second table gives collision and time-out rates (means).
 
 Plots (``<results>/<suite>_success.png``): success rate vs obstacle count, one line per
-agent with its interval, one panel per obstacle speed (cells named ``<speed>_n<count>``).
+agent with its interval, one panel per obstacle speed (cells named ``<speed>_n<count>``);
+other suites (e.g. ``quad_levels``) get grouped bars per cell with the intervals.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import numpy as np
 __all__ = ["load_results", "aggregate", "write_leaderboard", "main"]
 
 _CELL = re.compile(r"^(?P<speed>[a-z]+)_n(?P<n>\d+)$")
+_FAILURES = ("collision_rate", "out_of_bounds_rate", "flipped_rate", "timeout_rate")
 
 
 def load_results(results_dir: str | Path) -> dict[str, dict[str, list[dict]]]:
@@ -74,8 +76,7 @@ def aggregate(runs: list[dict], reps: int = 2000) -> dict:
         n = min(len(e) for e in eps)
         table["overall"] = _interval(np.stack([e[:n] for e in eps], 1), metrics.aggregate_mean, reps, 99)
         label = "mean, CI over episodes (1 seed)"
-    rates = {c: {k: float(np.mean([r["cells"][c][k] for r in runs])) for k in ("collision_rate", "timeout_rate")}
-             for c in cells}
+    rates = {c: {k: float(np.mean([r["cells"][c].get(k, 0.0) for r in runs])) for k in _FAILURES} for c in cells}
     return {"cells": cells, "success": table, "rates": rates, "seeds": n_seeds, "label": label,
             "episodes": runs[0].get("episodes_per_cell")}
 
@@ -90,10 +91,36 @@ def markdown_row(name: str, agg: dict) -> str:
     return f"| {name} | {agg['seeds']} | {cells} | {_fmt(agg['success']['overall'])} |"
 
 
-def _plot(suite: str, aggs: dict[str, dict], path: Path) -> Path | None:
+def _plot_bars(suite: str, aggs: dict[str, dict], path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cells = next(iter(aggs.values()))["cells"]
+    width = 0.8 / len(aggs)
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.5 * len(cells) + 2), 4))
+    for k, (name, agg) in enumerate(aggs.items()):
+        pts = np.array([agg["success"][c] for c in cells])
+        xs = np.arange(len(cells)) + (k - (len(aggs) - 1) / 2) * width
+        ax.bar(xs, pts[:, 0], width, yerr=[pts[:, 0] - pts[:, 1], pts[:, 2] - pts[:, 0]], capsize=3,
+               label=f"{name} ({agg['seeds']} seed{'s' if agg['seeds'] > 1 else ''})")
+    ax.set_xticks(np.arange(len(cells)), cells)
+    ax.set_title(suite)
+    ax.set_ylabel("success rate (95% CI)")
+    ax.set_ylim(0.0, 1.02)
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _plot(suite: str, aggs: dict[str, dict], path: Path) -> Path:
     parsed = [(_CELL.match(c), c) for c in next(iter(aggs.values()))["cells"]]
     if not all(m for m, _ in parsed):
-        return None
+        return _plot_bars(suite, aggs, path)
     import matplotlib
 
     matplotlib.use("Agg")
@@ -139,19 +166,20 @@ def write_leaderboard(results_dir: str | Path = "benchmarks/results",
                   "| agent | seeds | " + " | ".join(first["cells"]) + " | overall |",
                   "|---|---:|" + "---|" * (len(first["cells"]) + 1)]
         lines += [markdown_row(name, agg) for name, agg in aggs.items()]
-        lines += ["", "Collision / time-out rate per cell (mean over seeds):", "",
+        kinds = [k for k in _FAILURES if k in ("collision_rate", "timeout_rate")
+                 or any(agg["rates"][c][k] > 0 for agg in aggs.values() for c in agg["cells"])]
+        label = " / ".join(k.removesuffix("_rate").replace("_", " ") for k in kinds)
+        lines += ["", f"Failure rates per cell, {label} (mean over seeds):", "",
                   "| agent | " + " | ".join(first["cells"]) + " |", "|---|" + "---|" * len(first["cells"])]
         for name, agg in aggs.items():
-            cells = " | ".join(f"{agg['rates'][c]['collision_rate']:.2f} / {agg['rates'][c]['timeout_rate']:.2f}"
-                               for c in agg["cells"])
+            cells = " | ".join(" / ".join(f"{agg['rates'][c][k]:.2f}" for k in kinds) for c in agg["cells"])
             lines.append(f"| {name} | {cells} |")
         notes = {name: runs[0]["note"] for name, runs in sorted(experiments.items()) if runs[0].get("note")}
         if notes:
             lines += ["", "Notes:", ""] + [f"- `{name}`: {note}" for name, note in notes.items()]
         plot = _plot(suite, aggs, results_dir / f"{suite}_success.png")
-        if plot is not None:
-            rel = plot.relative_to(out.parent) if plot.is_relative_to(out.parent) else plot
-            lines += ["", f"![{suite} success rate]({rel.as_posix()})"]
+        rel = plot.relative_to(out.parent) if plot.is_relative_to(out.parent) else plot
+        lines += ["", f"![{suite} success rate]({rel.as_posix()})"]
         lines.append("")
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines))
