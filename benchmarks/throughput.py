@@ -1,4 +1,4 @@
-"""Throughput benchmark of DynamicObstacleNav-v0 (steps per second).
+"""Throughput benchmark of the navzoo envs (steps per second): DynamicObstacleNav-v0, QuadDepthAvoid-v0.
 
 What it measures, each configuration ``--runs`` times (median, min and max are reported):
 
@@ -11,11 +11,15 @@ What it measures, each configuration ``--runs`` times (median, min and max are r
 * as a peer, when highway-env is installed, ``gym.make("highway-fast-v0")`` in the same way
   (actions pre-sampled from its action space), and the ratio navzoo-single / highway;
 * peak RSS (``ru_maxrss``) after the single-env runs and after the vector runs, and the
-  resident memory (``VmRSS``) added by creating and stepping a 64-env vector env.
+  resident memory (``VmRSS``) added by creating and stepping a 64-env vector env;
+* ``gym.make("QuadDepthAvoid-v0")`` with its defaults (84 x 84 depth, level 1) in a fresh
+  spawned process, so its peak RSS is that of one env process alone; random actions are
+  drawn before the timed loop, resets count (``--quad-steps`` per run, ``--no-quad`` skips).
 
 Every configuration is warmed up first (numba compiles on the first call); warm-up is untimed.
-The design thresholds (single env >= 5000 steps/s, 64-env vector >= 50000 env-steps/s) are
-marked PASS/FAIL in the table; the exit code is 0 regardless unless ``--check`` is given.
+The design thresholds (single env >= 5000 steps/s, 64-env vector >= 50000 env-steps/s, quad
+>= 400 steps/s per process with < 300 MB RSS) are marked PASS/FAIL in the table; the exit
+code is 0 regardless unless ``--check`` is given.
 
 Run it from the repository root::
 
@@ -54,8 +58,12 @@ PEER_ID = "highway-fast-v0"
 SINGLE_THRESHOLD = 5000.0  # steps/s of the single env (design target)
 VECTOR_THRESHOLD = 50000.0  # env-steps/s of the 64-env vector env (design target)
 VECTOR_THRESHOLD_SIZE = 64
-DEFAULTS = {"runs": 5, "steps": 20000, "vector_steps": 2000, "sizes": "8,64,256", "peer_steps": 300, "warmup": 200}
-QUICK = {"runs": 2, "steps": 300, "vector_steps": 50, "sizes": "8", "peer_steps": 20, "warmup": 50}
+QUAD_ID = "QuadDepthAvoid-v0"
+QUAD_THRESHOLD = 400.0  # steps/s per process at 84 x 84 (design target)
+QUAD_RSS_LIMIT = 300.0  # MB peak RSS of a quad env process
+DEFAULTS = {"runs": 5, "steps": 20000, "vector_steps": 2000, "sizes": "8,64,256", "peer_steps": 300, "warmup": 200,
+            "quad_steps": 2000}
+QUICK = {"runs": 2, "steps": 300, "vector_steps": 50, "sizes": "8", "peer_steps": 20, "warmup": 50, "quad_steps": 30}
 PEER_WARMUP = 10  # highway-env needs no compilation; a few steps load its modules
 MIN_SCALED_VECTOR_STEPS = 200
 DEFAULT_OUT = Path(__file__).resolve().parent / "results" / "throughput.json"
@@ -101,6 +109,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true",
                    help="tiny smoke run: runs=2, steps=300, vector-steps=50, sizes=8 (explicit options still win)")
     p.add_argument("--no-peer", action="store_true", help=f"skip the {PEER_ID} peer measurement")
+    p.add_argument("--quad-steps", type=positive_int,
+                   help=f"{QUAD_ID} steps per run (default {DEFAULTS['quad_steps']})")
+    p.add_argument("--no-quad", action="store_true", help=f"skip the {QUAD_ID} measurement")
     p.add_argument("--check", action="store_true", help="exit with status 1 when a threshold fails")
     return p
 
@@ -257,6 +268,29 @@ def bench_vector(num_envs: int, steps: int, runs: int, warmup: int, seed: int) -
                      steps_per_run=steps, env_steps_per_run=num_envs * steps)
 
 
+def _quad_child(steps: int, runs: int, warmup: int, seed: int) -> dict[str, Any]:
+    """Body of the quad measurement, run in a spawned process: timing and this process's peak RSS."""
+    import navzoo  # noqa: F401
+
+    entry = bench_single(QUAD_ID, steps, runs, warmup, seed, config="quad single 84x84", make_actions=space_actions,
+                         desc="quad")
+    entry["peak_rss_mb"] = peak_rss_mb()
+    return entry
+
+
+QUAD_CHILD_FLAG = "--quad-child"  # internal: this script re-run as the quad measurement process
+
+
+def bench_quad(steps: int, runs: int, warmup: int, seed: int) -> dict[str, Any]:
+    """QuadDepthAvoid-v0 steps/s and peak RSS, measured by this script re-run in a fresh process."""
+    import subprocess
+
+    cmd = [sys.executable, str(Path(__file__).resolve()), QUAD_CHILD_FLAG, str(steps), str(runs), str(warmup),
+           str(seed)]
+    out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, text=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def highway_available() -> tuple[bool, str | None]:
     """Whether highway-env can be imported (importing it registers its ids); returns (ok, version)."""
     if importlib.util.find_spec("highway_env") is None:
@@ -333,6 +367,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     import navzoo  # noqa: F401  (registers DynamicObstacleNav-v0)
 
     argv_list = list(sys.argv[1:] if argv is None else argv)
+    if argv_list[:1] == [QUAD_CHILD_FLAG]:
+        print(json.dumps(_quad_child(*(int(v) for v in argv_list[1:5]))))
+        return {}
     args = resolve_args(argv_list)
     started = dt.datetime.now(dt.timezone.utc)
     load_start = load_average()
@@ -368,6 +405,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                                 config=f"{PEER_ID} (peer)", make_actions=space_actions, desc=PEER_ID)
             ratio = single["median"] / peer["median"]
             peer_note = f"ratio navzoo-single / {PEER_ID}: {ratio:,.1f}x"
+    quad = None if args.no_quad else bench_quad(args.quad_steps, args.runs, min(args.warmup, 20), args.seed)
     wall = time.perf_counter() - wall0
 
     checks = {
@@ -380,6 +418,13 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         rows.append((entry, text))
     if peer is not None:
         rows.append((peer, ""))
+    if quad is not None:
+        checks["quad"] = threshold_check(quad, QUAD_THRESHOLD)
+        checks["quad_rss"] = {"maximum": QUAD_RSS_LIMIT, "peak_rss_mb": quad["peak_rss_mb"],
+                              "passed": bool(quad["peak_rss_mb"] < QUAD_RSS_LIMIT)}
+        rss_check = f"{'PASS' if checks['quad_rss']['passed'] else 'FAIL'} (peak RSS {quad['peak_rss_mb']:.0f} MB < " \
+                    f"{QUAD_RSS_LIMIT:.0f})"
+        rows.append((quad, check_text(checks["quad"], "steps/s") + "; " + rss_check))
     table = markdown_table(rows)
     failed = [name for name, c in checks.items() if c["passed"] is False]
 
@@ -400,7 +445,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
     script = Path(__file__)
     result: dict[str, Any] = {
-        "benchmark": f"{ENV_ID} throughput",
+        "benchmark": "navzoo env throughput",
         "timestamp": started.isoformat(timespec="seconds"),
         "command": shlex.join([Path(sys.executable).name, str(script), *argv_list]),
         "argv": argv_list,
@@ -415,6 +460,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             "seed": args.seed,
             "quick": args.quick,
             "no_peer": args.no_peer,
+            "quad_steps": args.quad_steps,
+            "no_quad": args.no_quad,
         },
         "machine": {**machine_info(), "highway_env": highway_version, "load_average_start": load_start,
                     "load_average_end": load_average()},
@@ -422,6 +469,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "vector": vector,
         "peer": peer if peer is not None else {"env_id": PEER_ID, "skipped": peer_note},
         "ratio_single_over_peer": ratio,
+        "quad": quad if quad is not None else {"env_id": QUAD_ID, "skipped": "--no-quad"},
         "memory": {
             "peak_rss_mb_after_single": peak_after_single,
             "peak_rss_mb_after_vector": peak_after_vector,
@@ -433,7 +481,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "table": table,
         "notes": summary_lines,
     }
-    for entry in [single, *vector.values(), *([peer] if peer else [])]:
+    for entry in [single, *vector.values(), *([peer] if peer else []), *([quad] if quad else [])]:
         if not all(math.isfinite(x) and x > 0 for x in entry["steps_per_s"]):
             raise RuntimeError(f"non-positive or non-finite rate in {entry['config']}: {entry['steps_per_s']}")
 
@@ -442,7 +490,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     out.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
     md = out.with_suffix(".md")
     md.write_text(
-        f"# {ENV_ID} throughput\n\n`{result['command']}` on {started:%Y-%m-%d} "
+        f"# navzoo env throughput\n\n`{result['command']}` on {started:%Y-%m-%d} "
         f"({result['machine'].get('cpu_count')} CPUs, Python {platform.python_version()})\n\n"
         + table + "\n\n" + "\n".join(f"- {line}" for line in summary_lines) + "\n",
         encoding="utf-8",

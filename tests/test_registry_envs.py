@@ -45,8 +45,17 @@ def assert_same(a, b):
         np.testing.assert_array_equal(a, b)
 
 
+def batch_item(obs, i: int):
+    """Element i of a batched (possibly Dict) observation."""
+    return {k: v[i] for k, v in obs.items()} if isinstance(obs, dict) else obs[i]
+
+
+def batch_size(obs) -> int:
+    return len(next(iter(obs.values()))) if isinstance(obs, dict) else len(obs)
+
+
 def test_registered_ids_cover_design():
-    assert "DynamicObstacleNav-v0" in NAVZOO_IDS
+    assert {"DynamicObstacleNav-v0", "QuadDepthAvoid-v0"} <= set(NAVZOO_IDS)
 
 
 def test_register_is_idempotent():
@@ -114,11 +123,11 @@ def test_spawn_subprocess_vector_env(env_id):
     envs = gym.make_vec(env_id, num_envs=2, vectorization_mode="async", vector_kwargs={"context": "spawn"})
     try:
         obs, _ = envs.reset(seed=0)
-        assert obs.shape[0] == 2
+        assert batch_size(obs) == 2
         obs, reward, terminated, truncated, info = envs.step(envs.action_space.sample())
         assert reward.shape == (2,) and "is_success" in info
         single = gym.make(env_id)
-        np.testing.assert_array_equal(single.reset(seed=1)[0], envs.reset(seed=0)[0][1])
+        assert_same(single.reset(seed=1)[0], batch_item(envs.reset(seed=0)[0], 1))
     finally:
         envs.close()
 
@@ -126,7 +135,7 @@ def test_spawn_subprocess_vector_env(env_id):
 def test_sync_vector_env(env_id):
     envs = gym.make_vec(env_id, num_envs=3, vectorization_mode="sync")
     obs, _ = envs.reset(seed=0)
-    assert obs.shape[0] == 3
+    assert batch_size(obs) == 3
     envs.step(envs.action_space.sample())
     envs.close()
 

@@ -40,6 +40,9 @@ def test_quick_run_writes_results(tmp_path, capsys):
     assert all(is_positive_float(x) for x in vec["steps_per_s"])
 
     assert data["peer"].get("skipped")
+    quad = data["quad"]
+    assert is_positive_float(quad["median"]) and quad["env_id"] == "QuadDepthAvoid-v0"
+    assert 0 < quad["peak_rss_mb"] < 2000 and data["thresholds"]["quad_rss"]["peak_rss_mb"] == quad["peak_rss_mb"]
     assert data["ratio_single_over_peer"] is None
     for key in ("platform", "python", "cpu_count", "numpy", "gymnasium"):
         assert key in data["machine"]
@@ -50,6 +53,7 @@ def test_quick_run_writes_results(tmp_path, capsys):
     for table in (printed, data["table"], result["table"]):
         assert "navzoo single" in table
         assert "navzoo vector B=8" in table
+        assert "quad single 84x84" in table
         assert "median steps/s" in table
     md = out.with_suffix(".md")
     assert md.is_file() and "navzoo single" in md.read_text(encoding="utf-8")

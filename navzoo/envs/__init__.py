@@ -14,6 +14,7 @@ _ENVS = [
         "navzoo.envs.nav2d.env:DynamicObstacleNavEnv",
         "navzoo.envs.nav2d.vector_env:DynamicObstacleNavVectorEnv",
     ),
+    ("QuadDepthAvoid-v0", "navzoo.envs.quad.env:QuadDepthAvoidEnv", None),
 ]
 
 NAVZOO_IDS = tuple(e[0] for e in _ENVS)

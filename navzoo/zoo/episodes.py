@@ -1,14 +1,18 @@
 """Running seeded evaluation episodes (in parallel processes) and reducing them to metrics.
 
-Per episode (``run_episode``): outcome (success / collision / timeout), return, steps,
-time (s), path length (m), minimum obstacle distance over the episode (m) and jerk: the
-RMS of the second difference of the executed linear speed divided by dt^2 (m/s^3), with
-the angular counterpart (rad/s^3). The env runs with ``oracle_info=True`` only to read the
-executed twist for the jerk; the agent's observation is unchanged.
+Per episode (``run_episode``): outcome (success / collision / out_of_bounds / flipped /
+timeout, from the info flags every navzoo env reports), return, steps, time (s), path
+length (m), the minimum over the episode of ``info["min_obstacle_dist"]`` (nav, m) and of
+``info["min_depth"]`` (quad, m) where the env reports them (None otherwise), and jerk:
+the RMS of the second difference of the executed linear speed divided by dt^2 (m/s^3),
+with the angular counterpart (rad/s^3), where the env reports ``robot_velocity``. The
+evaluation env gets the keywords of ``EVAL_KWARGS`` for its id (DynamicObstacleNav:
+``oracle_info=True``, only to read the executed twist); the agent's observation is
+unchanged.
 
-Per cell (``cell_metrics``): success, collision and timeout rates; mean time to goal and
-mean path length over successful episodes (None without any); mean minimum obstacle
-distance and mean jerk over all episodes.
+Per cell (``cell_metrics``): the rate of every outcome; mean time to goal and mean path
+length over successful episodes (None without any); mean minimum obstacle distance, mean
+minimum depth and mean jerk over all episodes (None where not reported).
 """
 
 from __future__ import annotations
@@ -21,14 +25,36 @@ import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
 
-__all__ = ["run_episode", "run_episodes", "cell_metrics", "evaluate_cells"]
+__all__ = ["run_episode", "run_episodes", "cell_metrics", "evaluate_cells", "OUTCOMES", "EVAL_KWARGS"]
+
+#: episode outcomes, in the order the info flags are read (success wins over none: they exclude each other)
+OUTCOMES = ("success", "collision", "out_of_bounds", "flipped", "timeout")
+_FLAGS = {"success": "is_success", "collision": "collision", "out_of_bounds": "out_of_bounds",
+          "flipped": "flipped", "timeout": "timeout"}
+
+#: extra env keywords of evaluation episodes, per env id (privileged info for metrics only)
+EVAL_KWARGS = {"DynamicObstacleNav-v0": {"oracle_info": True}}
+
+
+def _outcome(info: dict) -> str:
+    for name in OUTCOMES:
+        if info.get(_FLAGS[name], False):
+            return name
+    return "timeout"  # truncated by an outer time limit that sets no flag
+
+
+def _min_of(value, current):
+    if value is None:
+        return current
+    return float(value) if current is None else min(current, float(value))
 
 
 def run_episode(env, policy, seed: int) -> dict[str, Any]:
     """One episode of ``policy`` on ``env`` reset with ``seed``; returns its raw record."""
     obs, info = env.reset(seed=seed)
     state, start = None, np.ones((1,), dtype=bool)
-    ret, steps, min_gap, twists = 0.0, 0, float(info["min_obstacle_dist"]), []
+    ret, steps, twists = 0.0, 0, []
+    min_gap, min_depth = _min_of(info.get("min_obstacle_dist"), None), _min_of(info.get("min_depth"), None)
     done = False
     while not done:
         action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
@@ -36,20 +62,20 @@ def run_episode(env, policy, seed: int) -> dict[str, Any]:
         obs, reward, terminated, truncated, info = env.step(action)
         ret += float(reward)
         steps += 1
-        min_gap = min(min_gap, float(info["min_obstacle_dist"]))
+        min_gap = _min_of(info.get("min_obstacle_dist"), min_gap)
+        min_depth = _min_of(info.get("min_depth"), min_depth)
         if "robot_velocity" in info:
             twists.append(np.asarray(info["robot_velocity"], dtype=float))
         done = terminated or truncated
-    dt = env.unwrapped.config.dt
-    jerk = angular_jerk = 0.0
+    jerk = angular_jerk = None
     if len(twists) >= 3:
+        dt = env.unwrapped.config.dt
         second = np.diff(np.array(twists), n=2, axis=0) / dt**2
-        jerk, angular_jerk = np.sqrt((second**2).mean(axis=0))
-    outcome = "success" if info["is_success"] else "collision" if info["collision"] else "timeout"
+        jerk, angular_jerk = (float(v) for v in np.sqrt((second**2).mean(axis=0)))
     return {
-        "seed": int(seed), "outcome": outcome, "return": ret, "steps": steps, "time": float(info["time"]),
-        "path_length": float(info["path_length"]), "min_obstacle_dist": min_gap,
-        "jerk": float(jerk), "angular_jerk": float(angular_jerk),
+        "seed": int(seed), "outcome": _outcome(info), "return": ret, "steps": steps, "time": float(info["time"]),
+        "path_length": float(info["path_length"]) if "path_length" in info else None,
+        "min_obstacle_dist": min_gap, "min_depth": min_depth, "jerk": jerk, "angular_jerk": angular_jerk,
     }
 
 
@@ -65,7 +91,8 @@ def run_episodes(env_id: str, env_kwargs: dict, policy_spec: dict, seeds: list[i
     from navzoo.wrappers import apply_wrappers
 
     # the agent's perception modules (wrappers) travel with its spec; oracle_info only feeds the jerk metric
-    env = apply_wrappers(gym.make(env_id, **{**env_kwargs, "oracle_info": True}), policy_spec.get("env_wrappers"))
+    env = apply_wrappers(gym.make(env_id, **{**env_kwargs, **EVAL_KWARGS.get(env_id, {})}),
+                         policy_spec.get("env_wrappers"))
     policy = make_policy(policy_spec, env)
     records = [run_episode(env, policy, s) for s in seeds]
     env.close()
@@ -73,6 +100,7 @@ def run_episodes(env_id: str, env_kwargs: dict, policy_spec: dict, seeds: list[i
 
 
 def _mean(values) -> float | None:
+    values = [v for v in values if v is not None]
     return float(np.mean(values)) if len(values) else None
 
 
@@ -84,14 +112,13 @@ def cell_metrics(records: list[dict]) -> dict[str, Any]:
     ok = [r for r in records if r["outcome"] == "success"]
     return {
         "episodes": len(records),
-        "success_rate": float((outcomes == "success").mean()),
-        "collision_rate": float((outcomes == "collision").mean()),
-        "timeout_rate": float((outcomes == "timeout").mean()),
+        **{f"{name}_rate": float((outcomes == name).mean()) for name in OUTCOMES},
         "time_to_goal": _mean([r["time"] for r in ok]),
         "path_length": _mean([r["path_length"] for r in ok]),
-        "min_obstacle_dist": _mean([r["min_obstacle_dist"] for r in records]),
-        "jerk": _mean([r["jerk"] for r in records]),
-        "angular_jerk": _mean([r["angular_jerk"] for r in records]),
+        "min_obstacle_dist": _mean([r.get("min_obstacle_dist") for r in records]),
+        "min_depth": _mean([r.get("min_depth") for r in records]),
+        "jerk": _mean([r.get("jerk") for r in records]),
+        "angular_jerk": _mean([r.get("angular_jerk") for r in records]),
         "return": _mean([r["return"] for r in records]),
     }
 

@@ -21,6 +21,7 @@ from omegaconf import OmegaConf
 
 from navzoo.agents.sb3 import CheckpointError
 from navzoo.zoo.episodes import cell_metrics, evaluate_cells
+from navzoo.zoo.policies import POLICY_KINDS
 from navzoo.zoo.suites import SUITES, get_suite
 
 __all__ = ["evaluate", "spec_from_run", "main", "ALGOS"]
@@ -98,7 +99,7 @@ def evaluate(suite_name: str, spec: dict, experiment: str, seed: int = 0, env_kw
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="navzoo evaluate", description=__doc__.splitlines()[0])
     p.add_argument("--suite", default="nav_paper", help=f"one of {sorted(SUITES)}")
-    p.add_argument("--agent", default=None, choices=["sb3", "dwa", "go_to_goal", "random"])
+    p.add_argument("--agent", default=None, choices=list(POLICY_KINDS))
     p.add_argument("--run", default=None, help="a navzoo train run folder (implies --agent sb3)")
     p.add_argument("--checkpoint", default=None, help="SB3 .zip (with --agent sb3)")
     p.add_argument("--algo", default="td3", choices=sorted(ALGOS))
@@ -135,7 +136,10 @@ def main(argv: list[str] | None = None) -> int:
     except (CheckpointError, ValueError) as exc:
         raise SystemExit(f"navzoo evaluate: {exc}") from None
     rows = [f"{cell}: success {m['success_rate']:.2f} collision {m['collision_rate']:.2f} "
-            f"timeout {m['timeout_rate']:.2f}" for cell, m in result["cells"].items()]
+            f"timeout {m['timeout_rate']:.2f}"
+            + "".join(f" {k.removesuffix('_rate').replace('_', ' ')} {m[k]:.2f}"
+                      for k in ("out_of_bounds_rate", "flipped_rate") if m.get(k))
+            for cell, m in result["cells"].items()]
     print(f"{experiment} on {args.suite}:\n  " + "\n  ".join(rows) + f"\nwritten to {path}")
     return 0
 

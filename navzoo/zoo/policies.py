@@ -2,9 +2,10 @@
 
 Spec kinds: ``{"kind": "sb3", "path": ..., "algo": "stable_baselines3.TD3",
 "vecnormalize": path-or-None, "env_wrappers": [wrapper specs]}`` (the perception wrappers
-the model was trained with, applied to the evaluation env by ``zoo.episodes``), ``{"kind": "dwa", "kwargs": {...}}``,
-``{"kind": "go_to_goal", "kwargs": {...}}`` and ``{"kind": "random"}``. Every built policy
-has SB3's ``predict(obs, state, episode_start, deterministic)`` call.
+the model was trained with, applied to the evaluation env by ``zoo.episodes``),
+``{"kind": "dwa", "kwargs": {...}}``, ``{"kind": "go_to_goal", "kwargs": {...}}``,
+``{"kind": "depth_reactive", "kwargs": {...}}`` (QuadDepthAvoid) and ``{"kind": "random"}``.
+Every built policy has SB3's ``predict(obs, state, episode_start, deterministic)`` call.
 """
 
 from __future__ import annotations
@@ -15,12 +16,12 @@ from pathlib import Path
 
 from hydra.utils import get_class
 
-from navzoo.agents.classical import DynamicWindowApproach, GapFollowingGoToGoal
+from navzoo.agents.classical import DepthReactiveController, DynamicWindowApproach, GapFollowingGoToGoal
 from navzoo.agents.sb3 import CheckpointError, load_model
 
 __all__ = ["make_policy", "POLICY_KINDS"]
 
-POLICY_KINDS = ("sb3", "dwa", "go_to_goal", "random")
+POLICY_KINDS = ("sb3", "dwa", "go_to_goal", "depth_reactive", "random")
 
 
 class RandomPolicy:
@@ -61,6 +62,8 @@ def make_policy(spec: dict, env):
         return DynamicWindowApproach.from_env(env, **spec.get("kwargs", {}))
     if kind == "go_to_goal":
         return GapFollowingGoToGoal.from_env(env, **spec.get("kwargs", {}))
+    if kind == "depth_reactive":
+        return DepthReactiveController.from_env(env, **spec.get("kwargs", {}))
     model = load_model(spec["path"], get_class(spec["algo"]), env=None)
     for name in ("observation_space", "action_space"):
         mine, theirs = getattr(model, name), getattr(env, name)

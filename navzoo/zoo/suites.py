@@ -8,6 +8,9 @@ evaluation during training uses 5,000,000 and up), so no agent is tuned on them.
 ``nav_paper``: the nav_risk paper's 8 test cells, 4 / 6 / 8 / 14 dynamic obstacles at
 0.3 m/s ("low") and 1.5 m/s ("high"), 100 episodes each. ``nav_paper_small`` is the same
 grid with 10 episodes per cell (for ``make demo`` and quick checks).
+
+``quad_levels``: QuadDepthAvoid-v0 at each curriculum level 1-4 (cells ``level_<k>``),
+100 episodes each; ``quad_levels_small`` has 10.
 """
 
 from __future__ import annotations
@@ -55,9 +58,15 @@ def _nav_cells() -> tuple:
     return tuple(cells)
 
 
+def _quad_cells() -> tuple:
+    return tuple(Cell(f"level_{k}", {"level": k}) for k in (1, 2, 3, 4))
+
+
 SUITES = {
     "nav_paper": Suite("nav_paper", "DynamicObstacleNav-v0", _nav_cells(), episodes=100),
     "nav_paper_small": Suite("nav_paper_small", "DynamicObstacleNav-v0", _nav_cells(), episodes=10),
+    "quad_levels": Suite("quad_levels", "QuadDepthAvoid-v0", _quad_cells(), episodes=100),
+    "quad_levels_small": Suite("quad_levels_small", "QuadDepthAvoid-v0", _quad_cells(), episodes=10),
 }
 
 

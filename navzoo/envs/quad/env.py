@@ -1,0 +1,368 @@
+"""QuadDepthAvoid-v0: a pybullet quadrotor that avoids obstacles from a depth image."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pybullet as p
+from gymnasium import spaces
+
+from navzoo.core.angles import wrap_angle
+from navzoo.core.config import build_config
+from navzoo.envs.quad.camera import DepthCamera
+from navzoo.envs.quad.config import QuadConfig
+from navzoo.envs.quad.controller import CascadedController, quat_to_euler
+from navzoo.envs.quad.levels import LEVELS, Course, generate_course
+from navzoo.envs.quad.reward import reward_terms
+from navzoo.envs.quad.vehicle import PHYSICS_DT, Quadrotor
+from navzoo.envs.quad.world import build_world, move_movers
+
+__all__ = ["QuadDepthAvoidEnv", "state_layout"]
+
+#: normalisers of the state vector
+VELOCITY_SCALE = 3.0  # m/s
+RATE_SCALE = 4.0  # rad/s
+ACCEL_SCALE = 20.0  # m/s^2
+DISTANCE_SCALE = 25.0  # m
+CEILING = 4.5  # m; above it the episode ends out of bounds
+FLOOR = 0.1  # m
+BOUNDS_MARGIN = 1.0  # m beyond the corridor edges
+
+
+def state_layout(config: QuadConfig) -> list[str]:
+    """Names of the entries of ``obs["state"]``, in order."""
+    names = ["vx_body", "vy_body", "vz_body", "p", "q", "r", "ax_body", "ay_body", "az_body",
+             "qx", "qy", "qz", "qw", "prev_speed_action", "prev_yaw_rate_action"]
+    if config.climb_action:
+        names.append("prev_climb_action")
+    return [*names, "goal_distance", "goal_bearing"]
+
+
+class QuadDepthAvoidEnv(gym.Env):
+    """
+    ## Description
+    A quadrotor flies at a held altitude through a procedurally generated obstacle course
+    (trees, boxes, walls with a gap, and at level 4 obstacles crossing the corridor) to a
+    goal ahead, seeing an 84 x 84 forward depth image and its own state; the world of the
+    GRU-A3C + curriculum paper (``spec/quad_gru_a3c.md``), rebuilt in pybullet (DIRECT
+    mode, TinyRenderer, 240 Hz physics). A cascaded controller (velocity -> attitude ->
+    rates -> motors, ``navzoo.envs.quad.controller``) tracks the commanded forward speed
+    and yaw rate and holds altitude.
+
+    ## Action Space
+    ``Box(-1, 1, (2,), float32)`` (``(3,)`` with ``climb_action=True``), mapped affinely:
+
+    | index | action | range |
+    |---|---|---|
+    | 0 | forward speed | ``speed_range * speed_scale`` = [0.5, 2.5] m/s (paper [0.05, 0.25] x 10) |
+    | 1 | yaw rate | [-pi/4, pi/4] rad/s (positive turns left) |
+    | 2 | climb rate (optional) | [-0.5, 0.5] m/s |
+
+    Actions outside the box are clipped; NaN or inf raises ``ValueError``.
+
+    ## Observation Space
+    ``Dict``:
+
+    - ``depth``: ``Box(0, 255, (1, 84, 84), uint8)``, metric planar depth clipped to
+      ``max_depth`` = 10 m and scaled to grey levels (the paper's format, ready for SB3's
+      CNN); ``depth_dtype="float32"`` gives ``Box(0, 1, ..., float32)`` instead. Row 0 is
+      the top of the image. Optional Gaussian noise, pixel dropout (reads max depth) and
+      camera-pose jitter.
+    - ``state``: ``Box(-1, 1, (17,), float32)`` (18 with the climb action), clipped:
+
+      | index | entry | scale |
+      |---|---|---|
+      | 0-2 | body-frame velocity | / 3 m/s |
+      | 3-5 | body angular velocity (p, q, r) | / 4 rad/s |
+      | 6-8 | body-frame acceleration (finite difference over the step) | / 20 m/s^2 |
+      | 9-12 | orientation quaternion (x, y, z, w) | - |
+      | 13-14 (15) | previous action | - |
+      | -2 | horizontal goal distance | / 25 m |
+      | -1 | goal bearing in the body yaw frame (left positive) | / pi |
+
+      ``state_layout(config)`` lists the names.
+
+    ## Rewards
+    ``R = r_c + r_d + r_g + r_h + r_s`` (Eqs. 3-10, ``navzoo.envs.quad.reward``): clearance
+    from the minimum depth of the central 40 x 40 window (0 above 0.5 m, linear below,
+    -200 on a crash), progress 10 per metre of goal distance gained, +200 at the goal,
+    heading 0.5 cos(velocity-to-goal angle), -1 per step and -200 on time-out. ``info``
+    has the terms under ``reward_terms``.
+
+    ## Starting State
+    The vehicle hovers at ``altitude`` (1.5 m) at the origin with a heading within
+    +-0.3 rad of the corridor axis; the course is drawn from the current level
+    (``navzoo.envs.quad.levels``); the goal is ``goal_distance`` ahead with a random
+    lateral offset.
+
+    ## Episode End
+    ``terminated`` on reaching the goal (horizontal distance < ``goal_radius`` = 1 m,
+    ``is_success``), on a collision (any pybullet contact of the vehicle: obstacle or
+    ground, ``collision``), on leaving the corridor or the altitude band
+    (``out_of_bounds``), or when the tilt exceeds ``flip_tilt`` (``flipped``); the last
+    three get the crash penalty. ``truncated`` after ``max_steps`` (200) with
+    ``info["timeout"]``; the env owns its time limit.
+
+    ``info`` every step: ``is_success``, ``collision``, ``out_of_bounds``, ``flipped``,
+    ``timeout``, ``time`` (s), ``level``, ``goal_distance`` (m), ``path_length``
+    (horizontal, m), ``min_depth`` (d_min of the central window, m), ``position``
+    (world, m), ``reward_terms``.
+
+    ## Arguments
+    ```python
+    import gymnasium as gym
+    import navzoo
+    env = gym.make("QuadDepthAvoid-v0", level=3, depth_noise=0.05, render_mode="rgb_array")
+    env.unwrapped.set_level(4)            # from the next reset on
+    env.reset(options={"level": 2})       # or at this reset
+    env.reset(options={"course": course}) # a hand-made navzoo.envs.quad.levels.Course
+    ```
+    Every field of ``QuadConfig`` is a keyword; unknown keys and out-of-range values
+    raise ``ValueError`` naming the key.
+
+    ## Version History
+    * v0: initial release.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode={render_mode!r} is not one of {self.metadata['render_modes']}")
+        self.config: QuadConfig = build_config(QuadConfig, kwargs)
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.config.control_period))}
+        cfg = self.config
+        n_act = 3 if cfg.climb_action else 2
+        self.action_space = spaces.Box(-1.0, 1.0, (n_act,), np.float32)
+        size = cfg.image_size
+        if cfg.depth_dtype == "uint8":
+            depth_space = spaces.Box(0, 255, (1, size, size), np.uint8)
+        else:
+            depth_space = spaces.Box(0.0, 1.0, (1, size, size), np.float32)
+        self.state_layout = state_layout(cfg)
+        self.observation_space = spaces.Dict({
+            "depth": depth_space,
+            "state": spaces.Box(-1.0, 1.0, (len(self.state_layout),), np.float32),
+        })
+        self.level = cfg.level
+        self._client = -1
+        self._connect()
+        self.course: Course | None = None
+
+    # ------------------------------------------------------------------ setup
+    def _connect(self) -> None:
+        self._client = p.connect(p.DIRECT)
+        cfg = self.config
+        self.vehicle = Quadrotor(self._client, cfg)
+        self.camera = DepthCamera(self._client, cfg)
+        self.controller = CascadedController(
+            cfg.mass, cfg.inertia, cfg.arm_length, cfg.drag_torque_ratio, self.vehicle.max_motor_thrust,
+            cfg.max_tilt, cfg.linear_drag,
+        )
+
+    def _build(self) -> None:
+        c = self._client
+        p.resetSimulation(physicsClientId=c)
+        p.setTimeStep(PHYSICS_DT, physicsClientId=c)
+        p.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
+        self._movers = build_world(c, self.course)
+        self.vehicle.spawn((0.0, 0.0, self.config.altitude), self._yaw0)
+
+    def set_level(self, level: int) -> None:
+        """Use curriculum level ``level`` (1-4) from the next reset on."""
+        if level not in LEVELS:
+            raise ValueError(f"level={level!r} is not one of {sorted(LEVELS)}")
+        self.level = int(level)
+
+    # ------------------------------------------------------------------ gym API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        unknown = set(options) - {"level", "course"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: 'level', 'course'")
+        if "level" in options:
+            self.set_level(options["level"])
+        rng = self.np_random
+        if "course" in options:
+            course = options["course"]
+            if not isinstance(course, Course):
+                raise ValueError(f"options['course'] must be a navzoo.envs.quad.levels.Course, got {type(course)}")
+            self.course = course
+        else:
+            self.course = generate_course(rng, self.level)
+        yaw0 = float(rng.uniform(-0.3, 0.3))  # drawn always, so a course option leaves the stream unchanged
+        self._yaw0 = yaw0 if self.course.start_yaw is None else float(self.course.start_yaw)
+        self._build()
+        self.controller.reset(self.config.altitude, self._yaw0)
+        self._steps = 0
+        self._path_length = 0.0
+        self._prev_action = np.zeros(self.action_space.shape, dtype=np.float64)
+        self._velocity = (0.0, 0.0, 0.0)
+        self._accel = np.zeros(3)
+        self._state = self.vehicle.state()
+        self._goal_distance = self._distance_to_goal(self._state[0])
+        obs, d_min = self._observe()
+        return obs, self._info(d_min, dict.fromkeys(("collision", "out_of_bounds", "flipped", "timeout"), False),
+                               False, None)
+
+    def step(self, action):
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action has shape {np.shape(action)}; expected {self.action_space.shape}")
+        if not np.isfinite(a).all():
+            raise ValueError(f"action contains NaN or inf: {action!r}")
+        if self.course is None:
+            raise RuntimeError("call reset() before step()")
+        a = np.clip(a, -1.0, 1.0)
+        cfg = self.config
+        lo, hi = cfg.speed_limits
+        speed = lo + (a[0] + 1.0) / 2.0 * (hi - lo)
+        yaw_rate = a[1] * cfg.yaw_rate_max
+        climb = a[2] * cfg.climb_rate_max if cfg.climb_action else 0.0
+        start = self._state[0]
+        collision = self._fly(float(speed), float(yaw_rate), float(climb))
+        self._steps += 1
+        self._prev_action = a
+
+        pos, orn, vel, _ = self._state
+        self._path_length += math.hypot(pos[0] - start[0], pos[1] - start[1])
+        self._accel = (np.asarray(vel) - np.asarray(self._velocity)) / cfg.control_period
+        self._velocity = vel
+        half = self.course.width / 2.0 + BOUNDS_MARGIN
+        out = (abs(pos[1]) > half or pos[0] < -3.0 or pos[0] > self.course.goal[0] + 5.0
+               or pos[2] > CEILING or pos[2] < FLOOR)
+        flipped = self.vehicle.tilt(orn) > cfg.flip_tilt
+        crash = collision or out or flipped
+        before, self._goal_distance = self._goal_distance, self._distance_to_goal(pos)
+        success = not crash and self._goal_distance < cfg.goal_radius
+        terminated = crash or success
+        timeout = not terminated and self._steps >= cfg.max_steps
+        obs, d_min = self._observe()
+        terms = reward_terms(cfg, d_min=d_min, goal_distance_before=before, goal_distance=self._goal_distance,
+                             heading_error=self._heading_error(pos, orn, vel), success=success, crash=crash,
+                             timeout=timeout)
+        flags = {"collision": collision, "out_of_bounds": bool(out), "flipped": bool(flipped), "timeout": timeout}
+        return obs, float(sum(terms.values())), terminated, timeout, self._info(d_min, flags, success, terms)
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from navzoo.envs.quad.render import render_frame
+
+        return render_frame(self)
+
+    def close(self) -> None:
+        if getattr(self, "_client", -1) >= 0:
+            try:
+                p.disconnect(physicsClientId=self._client)
+            except p.error:
+                pass
+            self._client = -1
+
+    def __del__(self):
+        self.close()
+
+    # ------------------------------------------------------------------ dynamics
+    def _fly(self, speed: float, yaw_rate: float, climb: float) -> bool:
+        """One control period of physics; True on a contact of the vehicle."""
+        cfg = self.config
+        c = self._client
+        body = self.vehicle.body
+        if self._movers:
+            move_movers(c, self.course, self._movers, self._steps * cfg.control_period)
+        every = cfg.controller_every
+        dt_c = every * PHYSICS_DT
+        pos, orn, vel, omega = self._state
+        commands = None
+        collided = False
+        for k in range(cfg.physics_steps):
+            if k % every == 0:
+                commands = self.controller.update(dt_c, pos, orn, vel, omega, speed, yaw_rate, climb,
+                                                  (FLOOR + 0.2, CEILING - 0.5))
+            self.vehicle.apply(commands, pos, orn, vel)
+            p.stepSimulation(physicsClientId=c)
+            pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=c)
+            vel, omega = p.getBaseVelocity(body, physicsClientId=c)
+            if (k + 1) % every == 0 and p.getContactPoints(bodyA=body, physicsClientId=c):
+                collided = True
+                break
+        self._state = (pos, orn, vel, omega)
+        return collided
+
+    # ------------------------------------------------------------------ observation
+    def _distance_to_goal(self, pos) -> float:
+        return math.hypot(self.course.goal[0] - pos[0], self.course.goal[1] - pos[1])
+
+    def _goal_bearing(self, pos, orn) -> float:
+        yaw = quat_to_euler(orn)[2]
+        return float(wrap_angle(math.atan2(self.course.goal[1] - pos[1], self.course.goal[0] - pos[0]) - yaw))
+
+    def _heading_error(self, pos, orn, vel) -> float:
+        to_goal = math.atan2(self.course.goal[1] - pos[1], self.course.goal[0] - pos[0])
+        if math.hypot(vel[0], vel[1]) > 0.1:
+            direction = math.atan2(vel[1], vel[0])
+        else:
+            direction = quat_to_euler(orn)[2]
+        return float(wrap_angle(to_goal - direction))
+
+    def _observe(self) -> tuple[dict, float]:
+        cfg = self.config
+        pos, orn, vel, omega = self._state
+        eye, forward, up = self.camera.pose(pos, orn, self.np_random)
+        clean = self.camera.depth(eye, forward, up)
+        self._last_depth = clean
+        lo = (cfg.image_size - cfg.clearance_window) // 2
+        d_min = float(clean[lo:lo + cfg.clearance_window, lo:lo + cfg.clearance_window].min())
+        measured = self.camera.corrupt(clean, self.np_random) if cfg.depth_noise or cfg.depth_dropout else clean
+        state = np.concatenate([
+            Quadrotor.body_vector(orn, vel) / VELOCITY_SCALE,
+            Quadrotor.body_vector(orn, omega) / RATE_SCALE,
+            Quadrotor.body_vector(orn, self._accel) / ACCEL_SCALE,
+            orn,
+            self._prev_action,
+            [self._goal_distance / DISTANCE_SCALE, self._goal_bearing(pos, orn) / math.pi],
+        ])
+        obs = {"depth": self.camera.encode(measured), "state": np.clip(state, -1.0, 1.0).astype(np.float32)}
+        return obs, d_min
+
+    def _info(self, d_min: float, flags: dict, success: bool, terms: dict | None) -> dict:
+        return {
+            "is_success": bool(success),
+            **{k: bool(v) for k, v in flags.items()},
+            "time": self._steps * self.config.control_period,
+            "level": self.level,
+            "goal_distance": self._goal_distance,
+            "path_length": self._path_length,
+            "min_depth": d_min,
+            "position": np.asarray(self._state[0], dtype=np.float64),
+            "reward_terms": terms or dict.fromkeys(("clearance", "progress", "goal", "heading", "step"), 0.0),
+        }
+
+    # ------------------------------------------------------------------ pickling
+    def __getstate__(self) -> dict:
+        """Everything needed to rebuild the pybullet world and continue identically."""
+        state = {k: v for k, v in self.__dict__.items() if k not in ("_client", "vehicle", "camera", "controller")}
+        if self.course is not None:
+            state["_vehicle_state"] = self.vehicle.state()
+            state["_thrusts"] = list(self.vehicle.thrusts)
+        state["_controller_state"] = self.controller.get_state()
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        vehicle_state = state.pop("_vehicle_state", None)
+        thrusts = state.pop("_thrusts", None)
+        controller_state = state.pop("_controller_state")
+        self.__dict__.update(state)
+        self._connect()
+        self.controller.set_state(controller_state)
+        if self.course is not None:
+            self._build()
+            if self._movers:
+                t_last = max(self._steps - 1, 0) * self.config.control_period
+                move_movers(self._client, self.course, self._movers, t_last)
+            self.vehicle.set_state(vehicle_state, thrusts)

@@ -1,0 +1,183 @@
+"""Curriculum levels and procedural obstacle courses of QuadDepthAvoid-v0.
+
+A course is a corridor along +x: the quadrotor starts at the origin heading roughly
+along x and must reach a goal ``goal_distance`` ahead. Obstacles (trees = vertical
+cylinders, boxes, walls with one gap, and at the top level cylinders moving across the
+corridor) fill the zone between start and goal. The four levels raise the density, the
+obstacle size, the goal distance and the number of walls while narrowing the gaps
+(paper: "Env_Level 1-4 of increasing difficulty"; the numbers are ours).
+
+Courses are plain numpy records so they can be generated, measured and pickled without
+a physics client; ``navzoo.envs.quad.world`` turns them into pybullet bodies.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Level", "LEVELS", "Course", "generate_course", "course_difficulty"]
+
+OBSTACLE_HEIGHT = 5.0  # every obstacle stands on the ground and is taller than the ceiling
+WALL_THICKNESS = 0.3
+
+
+@dataclass(frozen=True)
+class Level:
+    """Parameters of one curriculum level."""
+
+    goal_distance: float  # m, start to goal along x
+    corridor_width: float  # m; leaving |y| <= width / 2 (+ margin) ends the episode
+    tree_density: float  # trees per m^2 of the obstacle zone
+    tree_radius: tuple[float, float]  # m
+    min_gap: float  # m, free space kept between any two static obstacles
+    boxes: int  # number of box obstacles
+    box_size: tuple[float, float]  # m, side lengths drawn from this range
+    walls: int  # walls across the corridor, one gap each
+    wall_gap: float  # m, width of the gap in a wall
+    movers: int  # cylinders moving across the corridor
+    mover_speed: float  # m/s
+    mover_radius: float  # m
+
+
+LEVELS: dict[int, Level] = {
+    1: Level(8.0, 10.0, 0.06, (0.15, 0.30), 1.6, 0, (0.5, 1.0), 0, 3.0, 0, 0.0, 0.3),
+    2: Level(12.0, 10.0, 0.08, (0.20, 0.45), 1.3, 3, (0.5, 1.2), 0, 3.0, 0, 0.0, 0.3),
+    3: Level(16.0, 12.0, 0.075, (0.25, 0.50), 1.2, 3, (0.6, 1.4), 1, 4.0, 0, 0.0, 0.3),
+    4: Level(18.0, 12.0, 0.09, (0.30, 0.60), 1.0, 4, (0.6, 1.6), 2, 3.5, 3, 0.5, 0.3),
+}
+
+
+@dataclass
+class Course:
+    """One obstacle course, world frame (x forward, y left, z up; metres)."""
+
+    level: int
+    goal: np.ndarray  # (2,) goal x, y
+    width: float
+    trees: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # (N, 3) x, y, radius
+    boxes: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))  # (M, 4) x, y, half_x, half_y
+    movers: np.ndarray = field(default_factory=lambda: np.zeros((0, 5)))  # (K, 5) x, y0, radius, vy, phase
+    start_yaw: float | None = None  # heading at the start (rad); None draws it in +-0.3 rad
+
+    def mover_positions(self, t: float) -> np.ndarray:
+        """(K, 2) mover centres at time t: each bounces between the corridor edges."""
+        if not len(self.movers):
+            return np.zeros((0, 2))
+        x, y0, r, vy, _ = self.movers.T
+        half = self.width / 2.0 - r
+        span = 2.0 * half
+        # triangle wave of period 2 span through y0
+        s = np.mod(y0 + half + vy * t, 2.0 * span)
+        y = np.where(s <= span, s, 2.0 * span - s) - half
+        return np.stack([x, y], axis=1)
+
+
+def _zone(level: Level) -> tuple[float, float]:
+    return 2.5, level.goal_distance - 1.5
+
+
+def generate_course(rng: np.random.Generator, level_id: int) -> Course:
+    """Draw a course of ``level_id`` (1-4) with ``rng``; obstacles keep the level's gaps."""
+    if level_id not in LEVELS:
+        raise ValueError(f"level={level_id!r} is not one of {sorted(LEVELS)}")
+    lv = LEVELS[level_id]
+    half_w = lv.corridor_width / 2.0
+    x0, x1 = _zone(lv)
+    goal = np.array([lv.goal_distance, rng.uniform(-half_w / 3.0, half_w / 3.0)])
+    keep_clear = [(np.zeros(2), 1.5), (goal, 1.5)]
+
+    boxes: list[list[float]] = []
+    # walls: evenly spaced across the zone, each made of two boxes around its gap
+    wall_x = x0 + (x1 - x0) * (np.arange(lv.walls) + 1.0) / (lv.walls + 1.0)
+    for wx in wall_x:
+        lo, hi = -half_w + lv.wall_gap / 2.0 + 0.5, half_w - lv.wall_gap / 2.0 - 0.5
+        gy = rng.uniform(lo, hi)
+        left_lo, left_hi = gy + lv.wall_gap / 2.0, half_w + 1.0
+        right_lo, right_hi = -half_w - 1.0, gy - lv.wall_gap / 2.0
+        for a, b in ((left_lo, left_hi), (right_lo, right_hi)):
+            boxes.append([wx, (a + b) / 2.0, WALL_THICKNESS / 2.0, (b - a) / 2.0])
+
+    def wall_clearance(x: float, y: float, r: float) -> float:
+        if not len(wall_x):
+            return np.inf
+        return float(np.min(np.abs(wall_x - x))) - WALL_THICKNESS / 2.0 - r
+
+    placed: list[tuple[float, float, float]] = []  # footprint circles of static obstacles
+
+    def free(x: float, y: float, r: float) -> bool:
+        for c, rad in keep_clear:
+            if np.hypot(x - c[0], y - c[1]) < rad + r:
+                return False
+        if wall_clearance(x, y, r) < lv.min_gap:
+            return False
+        return all(np.hypot(x - px, y - py) - r - pr >= lv.min_gap for px, py, pr in placed)
+
+    for _ in range(lv.boxes):
+        for _attempt in range(50):
+            hx, hy = rng.uniform(*lv.box_size, size=2) / 2.0
+            x, y = rng.uniform(x0, x1), rng.uniform(-half_w + hy, half_w - hy)
+            if free(x, y, float(np.hypot(hx, hy))):
+                boxes.append([x, y, hx, hy])
+                placed.append((x, y, float(np.hypot(hx, hy))))
+                break
+
+    area = (x1 - x0) * lv.corridor_width
+    trees: list[list[float]] = []
+    for _ in range(int(round(lv.tree_density * area))):
+        for _attempt in range(50):
+            r = rng.uniform(*lv.tree_radius)
+            x, y = rng.uniform(x0, x1), rng.uniform(-half_w, half_w)
+            if free(x, y, r):
+                trees.append([x, y, r])
+                placed.append((x, y, r))
+                break
+
+    movers: list[list[float]] = []
+    for _ in range(lv.movers):
+        for _attempt in range(50):
+            x = rng.uniform(x0 + 1.0, x1)
+            if wall_clearance(x, 0.0, lv.mover_radius) >= lv.min_gap:
+                vy = lv.mover_speed * rng.choice([-1.0, 1.0])
+                movers.append([x, rng.uniform(-half_w / 2, half_w / 2), lv.mover_radius, vy, 0.0])
+                break
+
+    return Course(
+        level=level_id,
+        goal=goal,
+        width=lv.corridor_width,
+        trees=np.array(trees).reshape(-1, 3),
+        boxes=np.array(boxes).reshape(-1, 4),
+        movers=np.array(movers).reshape(-1, 5),
+    )
+
+
+def course_difficulty(course: Course, resolution: float = 0.1) -> dict[str, float]:
+    """Measured difficulty of a course.
+
+    ``occupancy``: fraction of the obstacle zone covered by obstacle footprints (movers at
+    t = 0 included). ``blocked_lines``: fraction of straight start-to-goal-parallel lines
+    (lateral offsets across the middle half of the corridor) that hit an obstacle.
+    ``obstacles``: number of obstacle bodies. ``goal_distance``: m.
+    """
+    lv = LEVELS[course.level]
+    x0, x1 = _zone(lv)
+    half_w = course.width / 2.0
+    xs = np.arange(x0, x1, resolution) + resolution / 2
+    ys = np.arange(-half_w, half_w, resolution) + resolution / 2
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    occ = np.zeros(gx.shape, dtype=bool)
+    for x, y, r in course.trees:
+        occ |= (gx - x) ** 2 + (gy - y) ** 2 <= r * r
+    for x, y, r in np.c_[course.mover_positions(0.0), course.movers[:, 2:3]] if len(course.movers) else []:
+        occ |= (gx - x) ** 2 + (gy - y) ** 2 <= r * r
+    for x, y, hx, hy in course.boxes:
+        occ |= (np.abs(gx - x) <= hx) & (np.abs(gy - y) <= hy)
+    middle = np.abs(ys) <= half_w / 2
+    return {
+        "occupancy": float(occ.mean()),
+        "blocked_lines": float(occ[:, middle].any(axis=0).mean()),
+        "obstacles": float(len(course.trees) + len(course.boxes) + len(course.movers)),
+        "goal_distance": float(course.goal[0]),
+    }

@@ -1,0 +1,311 @@
+"""QuadDepthAvoid-v0: controller, depth camera, collisions, levels, reward, config, SB3."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import navzoo  # noqa: F401
+from navzoo.envs.quad.camera import CAMERA_OFFSET, zbuffer_to_depth
+from navzoo.envs.quad.config import QuadConfig
+from navzoo.envs.quad.controller import mixer_matrix, quat_to_euler, quat_to_matrix
+from navzoo.envs.quad.env import state_layout
+from navzoo.envs.quad.levels import LEVELS, Course, course_difficulty, generate_course
+from navzoo.envs.quad.render import depth_to_rgb
+from navzoo.envs.quad.reward import reward_terms
+from navzoo.envs.quad.vehicle import Quadrotor
+from navzoo.envs.quad.world import build_world
+
+
+def open_course(**kwargs) -> Course:
+    """No obstacles, a far goal, a wide corridor, heading exactly along x."""
+    base = dict(level=1, goal=np.array([200.0, 0.0]), width=200.0, start_yaw=0.0)
+    return Course(**{**base, **kwargs})
+
+
+def speed_action(env, speed: float) -> float:
+    lo, hi = env.unwrapped.config.speed_limits
+    return 2.0 * (speed - lo) / (hi - lo) - 1.0
+
+
+def test_controller_tracks_a_speed_step_and_holds_altitude():
+    env = gym.make("QuadDepthAvoid-v0", max_steps=1000)
+    env.reset(seed=0, options={"course": open_course()})
+    a = np.array([speed_action(env, 2.0), 0.0])
+    speeds, heights = [], []
+    for _ in range(60):  # 6 s
+        _, _, terminated, truncated, info = env.step(a)
+        assert not (terminated or truncated)
+        _, _, vel, _ = env.unwrapped._state
+        speeds.append(math.hypot(vel[0], vel[1]))
+        heights.append(info["position"][2])
+    v, t = np.array(speeds), 0.1 * np.arange(1, 61)
+    rise = t[np.argmax(v >= 0.9 * 2.0)] - t[np.argmax(v >= 0.1 * 2.0)]
+    assert rise <= 0.8, f"10-90 % rise time {rise:.2f} s"
+    assert v.max() <= 2.0 * 1.15, f"overshoot {v.max() / 2.0 - 1:.1%}"
+    assert abs(v[-10:].mean() - 2.0) <= 0.1, f"steady-state speed {v[-10:].mean():.3f}"
+    assert np.all(np.abs(np.array(heights) - 1.5) <= 0.05), f"altitude band {min(heights):.3f}-{max(heights):.3f}"
+
+
+def test_controller_tracks_yaw_rate_and_climb():
+    env = gym.make("QuadDepthAvoid-v0", climb_action=True, max_steps=1000)
+    env.reset(seed=0, options={"course": open_course()})
+    yaws = []
+    for _ in range(40):
+        env.step(np.array([speed_action(env, 1.0), 1.0, 0.0]))
+        yaws.append(quat_to_euler(env.unwrapped._state[1])[2])
+    rate = np.diff(np.unwrap(yaws))[-10:].mean() / 0.1
+    assert rate == pytest.approx(math.pi / 4, rel=0.05)
+    z0 = env.unwrapped._state[0][2]
+    for _ in range(10):  # 1 s at +0.5 m/s
+        *_, info = env.step(np.array([speed_action(env, 1.0), 0.0, 1.0]))
+    assert info["position"][2] - z0 == pytest.approx(0.5, abs=0.15)
+
+
+def test_wall_at_known_distance_reads_that_distance():
+    wall_x, half = 3.0, 0.15
+    course = open_course(boxes=np.array([[wall_x, 0.0, half, 5.0]]))
+    expected = wall_x - half - CAMERA_OFFSET
+    env = gym.make("QuadDepthAvoid-v0", depth_dtype="float32")
+    obs, info = env.reset(seed=0, options={"course": course})
+    centre = obs["depth"][0, 30:54, 30:54] * env.unwrapped.config.max_depth
+    assert np.all(np.abs(centre - expected) <= 0.02), (centre.min(), centre.max(), expected)
+    assert info["min_depth"] == pytest.approx(expected, abs=0.02)
+    env8 = gym.make("QuadDepthAvoid-v0")  # uint8 grey levels: one level is 10 m / 255 = 3.9 cm
+    obs8, _ = env8.reset(seed=0, options={"course": course})
+    assert np.all(np.abs(obs8["depth"][0, 30:54, 30:54] / 255.0 * 10.0 - expected) <= 0.02)
+
+
+def test_zbuffer_conversion_is_the_near_far_formula():
+    near, far = 0.05, 10.0
+    assert zbuffer_to_depth(np.array([0.0, 1.0]), near, far) == pytest.approx([near, far])
+    d = 2.5  # an OpenGL depth value of a point 2.5 m away
+    z = (far + near) / (far - near) / 2 - far * near / ((far - near) * d) + 0.5
+    assert zbuffer_to_depth(np.array([z]), near, far)[0] == pytest.approx(d)
+
+
+def test_flight_into_a_wall_ends_with_collision():
+    env = gym.make("QuadDepthAvoid-v0")
+    env.reset(seed=0, options={"course": open_course(boxes=np.array([[4.0, 0.0, 0.15, 5.0]]))})
+    for _ in range(60):
+        _, reward, terminated, truncated, info = env.step(np.array([1.0, 0.0]))
+        if terminated or truncated:
+            break
+    assert terminated and info["collision"] and not info["is_success"]
+    assert info["reward_terms"]["clearance"] == -200.0
+    assert 3.0 < info["position"][0] < 4.0
+
+
+def test_reaching_the_goal_succeeds():
+    env = gym.make("QuadDepthAvoid-v0")
+    env.reset(seed=0, options={"course": open_course(goal=np.array([5.0, 0.0]), width=10.0)})
+    for _ in range(100):
+        _, reward, terminated, truncated, info = env.step(np.array([0.0, 0.0]))
+        if terminated or truncated:
+            break
+    assert terminated and info["is_success"] and not info["collision"]
+    assert info["reward_terms"]["goal"] == 200.0 and reward > 190.0
+    assert info["path_length"] == pytest.approx(5.0 - 1.0, abs=0.3)
+
+
+def test_leaving_the_corridor_is_out_of_bounds():
+    env = gym.make("QuadDepthAvoid-v0")
+    env.reset(seed=0, options={"course": open_course(width=4.0, start_yaw=math.pi / 2)})
+    for _ in range(60):
+        *_, terminated, truncated, info = env.step(np.array([1.0, 0.0]))
+        if terminated or truncated:
+            break
+    assert terminated and info["out_of_bounds"] and not info["collision"]
+    assert info["reward_terms"]["clearance"] == -200.0
+
+
+def test_time_out_truncates_with_penalty():
+    env = gym.make("QuadDepthAvoid-v0", max_steps=5)
+    env.reset(seed=0, options={"course": open_course()})
+    for _ in range(5):
+        *_, terminated, truncated, info = env.step(np.array([-1.0, 0.0]))
+    assert truncated and not terminated and info["timeout"]
+    assert info["reward_terms"]["step"] == -201.0
+
+
+def test_higher_levels_are_measurably_harder():
+    seeds = range(12)
+    stats = {k: [course_difficulty(generate_course(np.random.default_rng(s), k)) for s in seeds] for k in LEVELS}
+    mean = {k: {m: np.mean([d[m] for d in v]) for m in v[0]} for k, v in stats.items()}
+    for lo, hi in zip(list(LEVELS)[:-1], list(LEVELS)[1:]):
+        assert mean[hi]["occupancy"] > mean[lo]["occupancy"]
+        assert mean[hi]["obstacles"] > mean[lo]["obstacles"]
+        assert mean[hi]["blocked_lines"] >= mean[lo]["blocked_lines"]
+        assert mean[hi]["goal_distance"] >= mean[lo]["goal_distance"]
+    assert mean[4]["blocked_lines"] > 2 * mean[1]["blocked_lines"]
+
+
+def test_courses_keep_their_gaps_and_clear_start():
+    for level in LEVELS:
+        lv = LEVELS[level]
+        for seed in range(5):
+            c = generate_course(np.random.default_rng(seed), level)
+            assert c.level == level and c.goal[0] == lv.goal_distance
+            centres = c.trees[:, :2]
+            gaps = np.linalg.norm(centres[:, None] - centres[None], axis=2) - c.trees[:, 2][:, None] - c.trees[:, 2]
+            np.fill_diagonal(gaps, np.inf)
+            assert (gaps >= lv.min_gap - 1e-9).all()
+            assert (np.linalg.norm(centres, axis=1) - c.trees[:, 2] >= 1.5).all()
+            assert len(c.movers) == lv.movers
+
+
+def test_movers_bounce_inside_the_corridor():
+    c = Course(level=4, goal=np.array([18.0, 0.0]), width=12.0, movers=np.array([[5.0, 0.0, 0.3, 0.5, 0.0]]))
+    ys = np.array([c.mover_positions(t)[0, 1] for t in np.linspace(0, 60, 601)])
+    assert ys.max() <= 6.0 - 0.3 + 1e-9 and ys.min() >= -6.0 + 0.3 - 1e-9
+    assert np.abs(np.diff(ys)).max() <= 0.5 * 0.1 + 1e-9  # moves at its speed, no jumps
+
+
+def test_level_api():
+    env = gym.make("QuadDepthAvoid-v0", level=3)
+    _, info = env.reset(seed=0)
+    assert info["level"] == 3 and env.unwrapped.course.level == 3
+    env.unwrapped.set_level(4)
+    _, info = env.reset(seed=1)
+    assert info["level"] == 4 and len(env.unwrapped.course.movers) == LEVELS[4].movers
+    _, info = env.reset(seed=2, options={"level": 2})
+    assert info["level"] == 2
+    *_, info = env.step(env.action_space.sample())
+    assert info["level"] == 2
+    with pytest.raises(ValueError, match="level"):
+        env.unwrapped.set_level(5)
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"levle": 2})
+
+
+@pytest.mark.parametrize("kwargs, key", [
+    ({"level": 0}, "level"), ({"level": 5}, "level"), ({"image_size": 8}, "image_size"),
+    ({"controller_rate": 7.0}, "controller_rate"), ({"control_period": 0.011}, "control_period"),
+    ({"depth_dtype": "int16"}, "depth_dtype"), ({"speed_range": (0.3, 0.1)}, "speed_range"),
+    ({"clearance_window": 100}, "clearance_window"), ({"fov": float("nan")}, "fov"), ({"levle": 1}, "levle"),
+])
+def test_bad_config_names_the_key(kwargs, key):
+    with pytest.raises(ValueError, match=key):
+        gym.make("QuadDepthAvoid-v0", **kwargs)
+
+
+def test_bad_actions_raise():
+    env = gym.make("QuadDepthAvoid-v0").unwrapped
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="NaN"):
+        env.step(np.array([np.nan, 0.0]))
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(3))
+
+
+def test_spaces_layout_and_dtypes():
+    env = gym.make("QuadDepthAvoid-v0", depth_dtype="float32", climb_action=True)
+    obs, _ = env.reset(seed=0)
+    assert env.action_space.shape == (3,)
+    assert obs["state"].shape == (len(state_layout(env.unwrapped.config)),) == (18,)
+    assert obs["depth"].dtype == np.float32 and obs["depth"].shape == (1, 84, 84)
+    assert 0.0 <= obs["depth"].min() and obs["depth"].max() <= 1.0
+    assert env.observation_space.contains(obs)
+    default = gym.make("QuadDepthAvoid-v0")
+    assert default.observation_space["depth"].dtype == np.uint8 and default.observation_space["state"].shape == (17,)
+
+
+def test_goal_bearing_and_distance_in_state():
+    env = gym.make("QuadDepthAvoid-v0")
+    course = open_course(goal=np.array([5.0, 5.0]), width=30.0)
+    obs, _ = env.reset(seed=0, options={"course": course})
+    layout = env.unwrapped.state_layout
+    assert obs["state"][layout.index("goal_bearing")] == pytest.approx(0.25, abs=1e-3)  # 45 deg left / pi
+    assert obs["state"][layout.index("goal_distance")] == pytest.approx(math.hypot(5, 5) / 25.0, abs=1e-3)
+    assert obs["state"][layout.index("qw")] == pytest.approx(1.0, abs=1e-3)
+
+
+def test_depth_noise_dropout_and_jitter_change_the_image():
+    course = open_course(boxes=np.array([[3.0, 0.0, 0.15, 5.0]]))
+    clean, _ = gym.make("QuadDepthAvoid-v0", depth_dtype="float32").reset(seed=0, options={"course": course})
+    noisy, _ = gym.make("QuadDepthAvoid-v0", depth_dtype="float32", depth_noise=0.05).reset(
+        seed=0, options={"course": course})
+    diff = (noisy["depth"] - clean["depth"])[0, 30:54, 30:54] * 10.0
+    assert 0.03 < diff.std() < 0.07
+    dropped, _ = gym.make("QuadDepthAvoid-v0", depth_dtype="float32", depth_dropout=0.5).reset(
+        seed=0, options={"course": course})
+    assert 0.4 < (dropped["depth"][0, 30:54, 30:54] == 1.0).mean() < 0.6
+    jittered, info = gym.make("QuadDepthAvoid-v0", depth_dtype="float32", camera_jitter=5.0).reset(
+        seed=0, options={"course": course})
+    assert not np.array_equal(jittered["depth"], clean["depth"])
+
+
+def test_reward_terms_on_constructed_cases():
+    cfg = QuadConfig()
+    base = dict(d_min=5.0, goal_distance_before=10.0, goal_distance=10.0, heading_error=0.0, success=False,
+                crash=False, timeout=False)
+    assert reward_terms(cfg, **base) == {"clearance": 0.0, "progress": 0.0, "goal": 0.0, "heading": 0.5,
+                                         "step": -1.0}
+    assert reward_terms(cfg, **{**base, "d_min": 0.3})["clearance"] == pytest.approx(20.0 * (0.3 - 0.5))
+    assert reward_terms(cfg, **{**base, "d_min": 0.5})["clearance"] == 0.0
+    assert reward_terms(cfg, **{**base, "crash": True, "d_min": 0.01})["clearance"] == -200.0
+    assert reward_terms(cfg, **{**base, "goal_distance": 9.5})["progress"] == pytest.approx(5.0)
+    assert reward_terms(cfg, **{**base, "goal_distance": 10.2})["progress"] == pytest.approx(-2.0)
+    assert reward_terms(cfg, **{**base, "success": True})["goal"] == 200.0
+    assert reward_terms(cfg, **{**base, "heading_error": math.pi})["heading"] == pytest.approx(-0.5)
+    assert reward_terms(cfg, **{**base, "timeout": True})["step"] == -201.0
+
+
+def test_mixer_and_rotations():
+    m = mixer_matrix(0.15, 0.016)
+    f = np.linalg.solve(m, [10.0, 0.0, 0.0, 0.0])
+    assert np.allclose(f, 2.5)  # pure thrust: equal motors
+    f = np.linalg.solve(m, [10.0, 0.1, 0.0, 0.0])  # positive roll torque: left motors (y > 0) push harder
+    assert f[0] > f[3] and f[1] > f[2]
+    q = (0.0, 0.0, math.sin(0.4), math.cos(0.4))  # yaw 0.8 rad
+    R = np.array(quat_to_matrix(q)).reshape(3, 3)
+    assert np.allclose(R @ [1, 0, 0], [math.cos(0.8), math.sin(0.8), 0.0])
+    assert quat_to_euler(q) == pytest.approx((0.0, 0.0, 0.8))
+    assert np.allclose(Quadrotor.body_vector(q, R @ [1.0, 2.0, 3.0]), [1.0, 2.0, 3.0])
+
+
+def test_world_builds_one_body_per_obstacle():
+    import pybullet as p
+
+    client = p.connect(p.DIRECT)
+    try:
+        course = generate_course(np.random.default_rng(0), 4)
+        movers = build_world(client, course)
+        assert len(movers) == len(course.movers)
+        assert p.getNumBodies(physicsClientId=client) == 1 + len(course.trees) + len(course.boxes) + len(movers)
+    finally:
+        p.disconnect(client)
+
+
+def test_render_shows_chase_view_and_depth():
+    env = gym.make("QuadDepthAvoid-v0", render_mode="rgb_array", level=2)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (240, 320 + 240, 3) and frame.dtype == np.uint8
+    assert frame[:, :320].std() > 0 and frame[:, 320:].std() > 0
+    grey = depth_to_rgb(np.array([[0.0, 10.0]]), 10.0, 4)
+    assert grey.shape == (4, 4, 3) and grey[0, 0, 0] == 0 and grey[0, -1, 0] == 255
+
+
+def test_sb3_ppo_multi_input_runs():
+    from stable_baselines3 import PPO
+
+    env = gym.make("QuadDepthAvoid-v0")
+    model = PPO("MultiInputPolicy", env, n_steps=256, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(2048)
+    assert model.num_timesteps >= 2048
+    action, _ = model.predict(env.reset(seed=1)[0], deterministic=True)
+    assert env.action_space.contains(action)
+
+
+def test_readme_documents_every_config_key():
+    import dataclasses
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    section = readme[readme.index("## QuadDepthAvoid-v0"):]
+    missing = [f.name for f in dataclasses.fields(QuadConfig) if f"`{f.name}`" not in section]
+    assert not missing, f"README quad config table lacks {missing}"
