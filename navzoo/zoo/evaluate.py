@@ -39,6 +39,12 @@ def spec_from_run(run_dir: str | Path) -> tuple[dict, dict, str, int]:
     if not cfg_path.is_file():
         raise CheckpointError(f"{run_dir} is not a run folder: {cfg_path} is missing")
     cfg = OmegaConf.load(cfg_path)
+    env_kwargs = OmegaConf.to_container(cfg.env.kwargs, resolve=True)
+    if cfg.agent.get("kind", "sb3") == "a3c":
+        model = next((p for p in (run_dir / "final_model.pt", run_dir / "checkpoint.pt") if p.is_file()), None)
+        if model is None:
+            raise CheckpointError(f"{run_dir} has neither final_model.pt nor checkpoint.pt")
+        return {"kind": "a3c", "path": str(model)}, env_kwargs, str(cfg.name), int(cfg.seed)
     model = run_dir / "final_model.zip"
     if not model.is_file():
         from navzoo.callbacks import latest_checkpoint
@@ -124,6 +130,10 @@ def main(argv: list[str] | None = None) -> int:
                 raise CheckpointError("--agent sb3 needs --checkpoint PATH (or use --run RUN_DIR)")
             spec = {"kind": "sb3", "path": args.checkpoint, "algo": ALGOS[args.algo], "vecnormalize": args.vecnormalize}
             name = Path(args.checkpoint).stem
+        elif args.agent == "a3c":
+            if not args.checkpoint:
+                raise CheckpointError("--agent a3c needs --checkpoint PATH.pt (or use --run RUN_DIR)")
+            spec, name = {"kind": "a3c", "path": args.checkpoint}, Path(args.checkpoint).stem
         elif args.agent:
             spec, name = {"kind": args.agent}, args.agent
         else:

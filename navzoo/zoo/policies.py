@@ -4,7 +4,8 @@ Spec kinds: ``{"kind": "sb3", "path": ..., "algo": "stable_baselines3.TD3",
 "vecnormalize": path-or-None, "env_wrappers": [wrapper specs]}`` (the perception wrappers
 the model was trained with, applied to the evaluation env by ``zoo.episodes``),
 ``{"kind": "dwa", "kwargs": {...}}``, ``{"kind": "go_to_goal", "kwargs": {...}}``,
-``{"kind": "depth_reactive", "kwargs": {...}}`` (QuadDepthAvoid) and ``{"kind": "random"}``.
+``{"kind": "depth_reactive", "kwargs": {...}}`` (QuadDepthAvoid), ``{"kind": "a3c", "path": ...}``
+(a GRU-A3C / A3C ``.pt`` file) and ``{"kind": "random"}``.
 Every built policy has SB3's ``predict(obs, state, episode_start, deterministic)`` call.
 """
 
@@ -21,7 +22,7 @@ from navzoo.agents.sb3 import CheckpointError, load_model
 
 __all__ = ["make_policy", "POLICY_KINDS"]
 
-POLICY_KINDS = ("sb3", "dwa", "go_to_goal", "depth_reactive", "random")
+POLICY_KINDS = ("sb3", "a3c", "dwa", "go_to_goal", "depth_reactive", "random")
 
 
 class RandomPolicy:
@@ -51,6 +52,19 @@ class NormalisedPolicy:
         return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
 
 
+class _NoEnv:
+    """A stand-in env factory that only carries spaces (loading an agent needs no second env)."""
+
+    def __init__(self, env):
+        self.observation_space, self.action_space = env.observation_space, env.action_space
+
+    def __call__(self):
+        return self
+
+    def close(self) -> None:
+        pass
+
+
 def make_policy(spec: dict, env):
     """Build the policy described by ``spec`` for ``env`` (spaces are checked for SB3 models)."""
     kind = spec.get("kind")
@@ -64,6 +78,15 @@ def make_policy(spec: dict, env):
         return GapFollowingGoToGoal.from_env(env, **spec.get("kwargs", {}))
     if kind == "depth_reactive":
         return DepthReactiveController.from_env(env, **spec.get("kwargs", {}))
+    if kind == "a3c":
+        from navzoo.agents.a3c import GRUA3C
+
+        agent = GRUA3C.load(spec["path"], env={"factory": _NoEnv(env)})
+        for name in ("observation_space", "action_space"):
+            if getattr(agent, name) != getattr(env, name):
+                raise CheckpointError(f"checkpoint {spec['path']} expects {name} {getattr(agent, name)} but the env "
+                                      f"has {getattr(env, name)}")
+        return agent
     model = load_model(spec["path"], get_class(spec["algo"]), env=None)
     for name in ("observation_space", "action_space"):
         mine, theirs = getattr(model, name), getattr(env, name)

@@ -6,7 +6,8 @@
 Run folder ``<run_root>/<name>/<seed>/``: ``config.yaml`` (resolved), ``tb/`` (TensorBoard:
 SB3's losses and ``time/fps``, ``rollout/success_rate``, ``rollout/collision_rate``,
 ``rollout/timeout_rate``, ``charts/SPS``, ``eval/*``), ``checkpoints/`` (model, replay
-buffer, VecNormalize stats), ``final_model.zip``, ``eval.json``. Rerunning the same command
+buffer, VecNormalize stats), ``final_model.zip``, ``eval.json`` (agents with ``kind: a3c``:
+``navzoo.zoo.train_a3c``). Rerunning the same command
 resumes from the newest checkpoint (``resume=false`` starts over); a finished run is
 left as it is. Ctrl-C writes a checkpoint before stopping.
 """
@@ -101,6 +102,11 @@ def _load_or_build(cfg: DictConfig, venv, ckpt: Path | None, done_steps: int, ru
 
 def run_training(cfg: DictConfig) -> dict:
     """Train (or resume) the run described by ``cfg``; returns the final evaluation."""
+    if cfg.agent.get("kind", "sb3") == "a3c":
+        from navzoo.zoo.train_a3c import run_a3c_training
+
+        torch.set_num_threads(int(cfg.torch_threads))
+        return run_a3c_training(cfg)
     run_dir = run_dir_for(cfg)
     ckpt_dir = run_dir / "checkpoints"
     final_path = run_dir / "final_model.zip"

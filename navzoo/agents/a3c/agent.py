@@ -1,0 +1,359 @@
+"""GRU-A3C and A3C with an SB3-like API (``spec/quad_gru_a3c.md``).
+
+Written here rather than taken from a library because neither SB3 nor sb3-contrib has an
+asynchronous (hogwild, multi-process) actor-critic, and A3C's known pitfalls (shared Adam
+state, gradient hand-over since PyTorch 2.0, bootstrapping on truncation only, worker
+failure handling) are the point of the reproduction.
+
+    agent = GRUA3C("QuadDepthAvoid-v0", n_workers=2, curriculum=LevelCurriculum())
+    agent.learn(total_episodes=5000, log_dir="runs/quad_gru_a3c_cl/0")
+    action, state = agent.predict(obs, state, episode_start, deterministic=True)
+    agent.save("model.pt"); agent = GRUA3C.load("model.pt")
+
+The trainer (this process) starts ``n_workers`` spawned worker processes and, with
+``eval_milestones``, one evaluator process; it reads their messages, keeps the shared
+curriculum level, logs to TensorBoard (``rollout/ep_return``, ``rollout/success_rate``,
+``curriculum/level``, ``time/SPS``, ``train/policy_loss``, ``train/value_loss``,
+``train/entropy``, ``eval/success_rate``), shows a progress bar and writes checkpoints.
+A worker that raises stops the run with that worker's traceback (``WorkerError``) and no
+process left behind; Ctrl-C writes a checkpoint and stops; ``learn(resume=True)`` in the
+same ``log_dir`` continues from the newest checkpoint.
+"""
+
+from __future__ import annotations
+
+import json
+import queue as queue_mod
+import time
+from collections import deque
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.multiprocessing as tmp
+from tqdm import tqdm
+
+from navzoo.agents.a3c.model import ActorCritic, to_tensor
+from navzoo.agents.a3c.shared_adam import SharedAdam
+from navzoo.agents.a3c.worker import evaluator_main, make_env, scale_action, worker_main
+from navzoo.callbacks.curriculum import LevelCurriculum
+
+__all__ = ["GRUA3C", "A3C", "WorkerError"]
+
+CHECKPOINT_NAME = "checkpoint.pt"
+
+
+class WorkerError(RuntimeError):
+    """A worker or the evaluator raised; the message holds its traceback."""
+
+
+def _env_spec(env) -> dict:
+    if isinstance(env, str):
+        return {"id": env, "kwargs": {}}
+    if isinstance(env, dict):
+        if "id" not in env and "factory" not in env:
+            raise ValueError(f"env spec {env!r} needs 'id' (with optional 'kwargs') or 'factory'")
+        return dict(env)
+    if callable(env):
+        return {"factory": env}
+    raise ValueError(f"env={env!r} must be an env id, a {{'id', 'kwargs'}} dict or a picklable factory")
+
+
+class GRUA3C:
+    """Asynchronous advantage actor-critic with a GRU core (``recurrent=False``: plain A3C)."""
+
+    recurrent_default = True
+
+    def __init__(self, env, n_workers: int = 2, n_steps: int = 5, gamma: float = 0.99, learning_rate: float = 1e-4,
+                 entropy_coef: float = 0.01, value_coef: float = 0.5, max_grad_norm: float = 40.0,
+                 hidden_size: int = 256, recurrent: bool | None = None, init_log_std: float = -0.5,
+                 curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
+                 eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
+                 eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100):
+        if n_workers < 1:
+            raise ValueError(f"n_workers={n_workers!r} must be >= 1")
+        if n_steps < 1:
+            raise ValueError(f"n_steps={n_steps!r} must be >= 1")
+        if not 0.0 <= gamma <= 1.0:
+            raise ValueError(f"gamma={gamma!r} must lie in [0, 1]")
+        if max_grad_norm <= 0:
+            raise ValueError(f"max_grad_norm={max_grad_norm!r} must be positive")
+        self.env_spec = _env_spec(env)
+        probe = make_env(self.env_spec)
+        self.observation_space, self.action_space = probe.observation_space, probe.action_space
+        probe.close()
+        self.model_kwargs = {"recurrent": self.recurrent_default if recurrent is None else bool(recurrent),
+                             "hidden_size": int(hidden_size), "init_log_std": float(init_log_std)}
+        self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
+                   "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm), "seed": int(seed)}
+        self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
+        self.curriculum = curriculum
+        self.level = level if curriculum is None else curriculum.level
+        self.eval_cfg = {"milestones": sorted(int(m) for m in eval_milestones), "episodes": int(eval_episodes),
+                         "level": eval_level, "seed_base": int(eval_seed_base)}
+        self.checkpoint_every, self.log_window = int(checkpoint_every), int(log_window)
+        torch.manual_seed(self.seed)
+        self.model = ActorCritic(self.observation_space, self.action_space, **self.model_kwargs)
+        self.model.share_memory()
+        self.optimizer = SharedAdam(self.model.parameters(), lr=self.learning_rate)
+        self.num_timesteps, self.num_episodes, self.sessions = 0, 0, 0
+        self.evaluations: list[dict] = []
+
+    # ------------------------------------------------------------------ training
+    def learn(self, total_episodes: int | None = None, total_timesteps: int | None = None,
+              callback: Callable[[dict], bool | None] | None = None, log_dir: str | Path | None = None,
+              progress_bar: bool = True, resume: bool = False) -> GRUA3C:
+        """Train until ``total_episodes`` or ``total_timesteps`` (counted over all sessions).
+
+        ``callback(stats)`` is called with every finished episode's stats; returning False
+        stops training. With ``log_dir``: TensorBoard events in ``log_dir/tb``, checkpoints
+        in ``log_dir/checkpoint.pt`` every ``checkpoint_every`` episodes and at the end,
+        evaluations in ``log_dir/evaluations.json``; ``resume=True`` loads the checkpoint first.
+        """
+        if (total_episodes is None) == (total_timesteps is None):
+            raise ValueError("give exactly one of total_episodes and total_timesteps")
+        log_dir = Path(log_dir) if log_dir is not None else None
+        if resume and log_dir is not None and (log_dir / CHECKPOINT_NAME).exists():
+            self._restore(log_dir / CHECKPOINT_NAME)
+            print(f"resuming from {log_dir / CHECKPOINT_NAME}: {self.num_episodes} episodes, "
+                  f"{self.num_timesteps} steps, level {self.level}")
+        if self._finished(total_episodes, total_timesteps):
+            return self
+        writer = None
+        if log_dir is not None:
+            from torch.utils.tensorboard import SummaryWriter
+
+            log_dir.mkdir(parents=True, exist_ok=True)
+            writer = SummaryWriter(str(log_dir / "tb"))
+        ctx = tmp.get_context("spawn")
+        counters = {"steps": ctx.Value("q", self.num_timesteps), "episodes": ctx.Value("q", self.num_episodes),
+                    "level": ctx.Value("i", int(self.level or 0)), "final": ctx.Value("b", 0)}
+        stop, messages = ctx.Event(), ctx.Queue()
+        hp = {**self.hp, "session": self.sessions}
+        self.sessions += 1
+        procs = [ctx.Process(target=worker_main, name=f"a3c-worker-{rank}", daemon=True,
+                             args=(rank, self.env_spec, self.model_kwargs, hp, self.model, self.optimizer,
+                                   counters, stop, messages))
+                 for rank in range(self.n_workers)]
+        evaluator = None
+        eval_cfg = {**self.eval_cfg, "done_until": max([e["milestone"] for e in self.evaluations], default=0)}
+        if [m for m in eval_cfg["milestones"] if m > eval_cfg["done_until"]]:
+            evaluator = ctx.Process(target=evaluator_main, name="a3c-evaluator", daemon=True,
+                                    args=(self.env_spec, self.model_kwargs, eval_cfg, self.model, counters, stop,
+                                          messages))
+        window = {k: deque(maxlen=self.log_window) for k in ("return", "success", "length")}
+        target = total_episodes if total_episodes is not None else total_timesteps
+        done_now = self.num_episodes if total_episodes is not None else self.num_timesteps
+        bar = tqdm(total=target, initial=done_now, desc="a3c " + ("episodes" if total_episodes else "steps"),
+                   disable=not progress_bar)
+        t0, steps0 = time.perf_counter(), self.num_timesteps
+        last_ckpt = self.num_episodes
+        interrupted = False
+        try:
+            for p in procs + ([evaluator] if evaluator else []):
+                p.start()
+            while True:
+                try:
+                    msg = messages.get(timeout=0.5)
+                except queue_mod.Empty:
+                    self._check_alive(procs + ([evaluator] if evaluator else []))
+                    continue
+                kind = msg[0]
+                if kind == "error":
+                    raise WorkerError(f"{msg[1]} failed:\n{msg[2]}")
+                if kind == "eval":
+                    self._record_eval(msg[1], writer, log_dir)
+                    continue
+                if kind == "eval_done":
+                    evaluator = None
+                    continue
+                stats = msg[2]
+                self.num_episodes = max(self.num_episodes, stats["episode"])
+                self.num_timesteps = counters["steps"].value
+                for k in window:
+                    window[k].append(stats[k])
+                if self.curriculum is not None:
+                    new = self.curriculum.record(stats["success"], stats["level"])
+                    if new is not None:
+                        counters["level"].value = new
+                        self.level = new
+                        bar.write(f"curriculum: level {new} after {self.num_episodes} episodes")
+                if writer is not None:
+                    self._log(writer, stats, window, (self.num_timesteps - steps0) / (time.perf_counter() - t0))
+                bar.update((self.num_episodes if total_episodes else self.num_timesteps) - bar.n)
+                bar.set_postfix(level=counters["level"].value, success=f"{np.mean(window['success']):.2f}")
+                if log_dir is not None and self.num_episodes - last_ckpt >= self.checkpoint_every:
+                    self.save(log_dir / CHECKPOINT_NAME)
+                    last_ckpt = self.num_episodes
+                if callback is not None and callback(stats) is False:
+                    break
+                if self._finished(total_episodes, total_timesteps):
+                    break
+            stop.set()
+            counters["final"].value = 1
+            self._drain_evaluator(evaluator, messages, writer, log_dir)
+        except KeyboardInterrupt:
+            interrupted = True
+            raise
+        finally:
+            stop.set()
+            counters["final"].value = 1
+            self.num_timesteps = counters["steps"].value
+            self._shutdown(procs + ([evaluator] if evaluator else []))
+            bar.close()
+            if log_dir is not None and (interrupted or self.num_episodes > 0):
+                self.save(log_dir / CHECKPOINT_NAME)
+                if interrupted:
+                    print(f"\ninterrupted: checkpoint written to {log_dir / CHECKPOINT_NAME}")
+            if writer is not None:
+                writer.close()
+        return self
+
+    def _finished(self, total_episodes, total_timesteps) -> bool:
+        if total_episodes is not None:
+            return self.num_episodes >= total_episodes
+        return self.num_timesteps >= total_timesteps
+
+    @staticmethod
+    def _check_alive(procs) -> None:
+        for p in procs:
+            if p is not None and p.exitcode not in (None, 0):
+                raise WorkerError(f"{p.name} died with exit code {p.exitcode} without a traceback")
+
+    @staticmethod
+    def _shutdown(procs) -> None:
+        for p in procs:
+            if p is None or p.pid is None:
+                continue
+            p.join(timeout=5.0)
+            if p.is_alive():
+                p.terminate()
+                p.join(timeout=5.0)
+            if p.is_alive():
+                p.kill()
+                p.join()
+
+    def _drain_evaluator(self, evaluator, messages, writer, log_dir) -> None:
+        """After training: let the evaluator finish the milestones already reached."""
+        while evaluator is not None and evaluator.is_alive():
+            try:
+                msg = messages.get(timeout=0.5)
+            except queue_mod.Empty:
+                continue
+            if msg[0] == "eval":
+                self._record_eval(msg[1], writer, log_dir)
+            elif msg[0] == "eval_done":
+                break
+            elif msg[0] == "error":
+                raise WorkerError(f"{msg[1]} failed:\n{msg[2]}")
+
+    def _record_eval(self, result: dict, writer, log_dir) -> None:
+        self.evaluations.append(result)
+        if writer is not None:
+            writer.add_scalar("eval/success_rate", result["success_rate"], result["milestone"])
+            writer.add_scalar("eval/return", result["return"], result["milestone"])
+        if log_dir is not None:
+            (Path(log_dir) / "evaluations.json").write_text(json.dumps(self.evaluations, indent=2) + "\n")
+
+    def _log(self, writer, stats: dict, window: dict, sps: float) -> None:
+        step = self.num_timesteps
+        writer.add_scalar("rollout/ep_return", float(np.mean(window["return"])), step)
+        writer.add_scalar("rollout/success_rate", float(np.mean(window["success"])), step)
+        writer.add_scalar("rollout/ep_length", float(np.mean(window["length"])), step)
+        writer.add_scalar("rollout/episodes", self.num_episodes, step)
+        writer.add_scalar("curriculum/level", stats["level"], step)
+        writer.add_scalar("time/SPS", sps, step)
+        for key in ("policy_loss", "value_loss", "entropy"):
+            writer.add_scalar(f"train/{key}", stats[key], step)
+
+    # ------------------------------------------------------------------ inference
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        """Actions for one observation or a batch, SB3-style; ``state`` is the GRU hidden state (B, H)."""
+        layout = self.model.layout
+        if layout.is_dict:
+            probe = observation[layout.image_key if layout.image_key is not None else layout.vector_key]
+        else:
+            probe = observation
+        batched = np.ndim(probe) > (3 if layout.image_key is not None else 1)
+        image, vector = to_tensor(layout, observation, batched)
+        batch = (image if image is not None else vector).shape[0]
+        hidden = self.model.initial_state(batch) if state is None else torch.as_tensor(np.asarray(state),
+                                                                                     dtype=torch.float32)
+        if episode_start is not None:
+            starts = torch.as_tensor(np.asarray(episode_start, dtype=bool).reshape(-1))
+            hidden = torch.where(starts[:, None], torch.zeros_like(hidden), hidden)
+        with torch.no_grad():
+            mean, log_std, _, hidden = self.model(image, vector, hidden)
+            action = mean if deterministic else mean + log_std.exp() * torch.randn_like(mean)
+        action = np.stack([scale_action(self.action_space, a) for a in action])
+        return (action if batched else action[0]), hidden.numpy()
+
+    # ------------------------------------------------------------------ persistence
+    def _config(self) -> dict:
+        spec = {k: v for k, v in self.env_spec.items() if k != "factory"}
+        return {"class": type(self).__name__, "env_spec": spec, "model_kwargs": self.model_kwargs, "hp": self.hp,
+                "n_workers": self.n_workers, "learning_rate": self.learning_rate, "eval_cfg": self.eval_cfg,
+                "checkpoint_every": self.checkpoint_every, "log_window": self.log_window}
+
+    def save(self, path: str | Path) -> Path:
+        """Weights, optimizer state, counters, curriculum and evaluations in one torch file."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        payload = {
+            "config": self._config(), "observation_space": self.observation_space, "action_space": self.action_space,
+            "model": self.model.state_dict(), "optimizer": self.optimizer.state_dict(),
+            "num_timesteps": self.num_timesteps, "num_episodes": self.num_episodes, "sessions": self.sessions,
+            "level": self.level, "curriculum": self.curriculum.state_dict() if self.curriculum else None,
+            "curriculum_args": None if self.curriculum is None else {
+                "levels": self.curriculum.levels, "promote": self.curriculum.promote,
+                "demote": self.curriculum.demote, "window": self.curriculum.window},
+            "evaluations": self.evaluations,
+        }
+        tmp_path = path.with_suffix(path.suffix + ".tmp")
+        torch.save(payload, tmp_path)
+        tmp_path.replace(path)
+        return path
+
+    def _restore(self, path: Path) -> None:
+        payload = _read(path)
+        self.model.load_state_dict(payload["model"])
+        self.optimizer.load_state_dict(payload["optimizer"])
+        self.num_timesteps, self.num_episodes = payload["num_timesteps"], payload["num_episodes"]
+        self.sessions, self.level, self.evaluations = payload["sessions"], payload["level"], payload["evaluations"]
+        if self.curriculum is not None and payload["curriculum"] is not None:
+            self.curriculum.load_state_dict(payload["curriculum"])
+
+    @classmethod
+    def load(cls, path: str | Path, env=None) -> GRUA3C:
+        """An agent from ``save``; ``env`` (id, spec or factory) replaces the saved env spec."""
+        payload = _read(Path(path))
+        cfg = payload["config"]
+        klass = {"GRUA3C": GRUA3C, "A3C": A3C}.get(cfg["class"], cls)
+        curriculum = LevelCurriculum(**payload["curriculum_args"]) if payload.get("curriculum_args") else None
+        agent = klass(env if env is not None else cfg["env_spec"], n_workers=cfg["n_workers"],
+                      learning_rate=cfg["learning_rate"], curriculum=curriculum,
+                      eval_milestones=cfg["eval_cfg"]["milestones"], eval_episodes=cfg["eval_cfg"]["episodes"],
+                      eval_level=cfg["eval_cfg"]["level"], eval_seed_base=cfg["eval_cfg"]["seed_base"],
+                      checkpoint_every=cfg["checkpoint_every"], log_window=cfg["log_window"],
+                      **{k: v for k, v in cfg["hp"].items() if k != "seed"}, seed=cfg["hp"]["seed"],
+                      **cfg["model_kwargs"])
+        agent._restore(Path(path))
+        return agent
+
+
+def _read(path: Path) -> dict:
+    from navzoo.agents.sb3 import CheckpointError
+
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint {path} does not exist")
+    try:
+        return torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as exc:
+        raise CheckpointError(f"checkpoint {path} could not be loaded: {type(exc).__name__}: {exc}") from exc
+
+
+class A3C(GRUA3C):
+    """The ablation: A3C with a dense layer in place of the GRU."""
+
+    recurrent_default = False

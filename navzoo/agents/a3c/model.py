@@ -1,0 +1,128 @@
+"""Actor-critic networks of GRU-A3C and A3C (``spec/quad_gru_a3c.md``).
+
+depth image -> 3 conv layers -> flatten; state vector -> dense; concatenated -> GRU
+(hidden 256; ``torch.nn.GRUCell`` implements the spec's z = s(W_z [h, x]),
+r = s(W_r [h, x]), h~ = tanh(W [r * h, x]), h = (1 - z) h + z h~) -> Gaussian actor
+(mean head, learned state-independent log-std) and critic (value head). The A3C ablation
+replaces the GRU by a dense layer of the same width (its "hidden state" is unused).
+
+Any env with a Box observation (a vector, or an image in channels-first layout) or a Dict
+of one image and one vector, and a Box action, fits. uint8 images are scaled by 1/255.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from gymnasium import spaces
+from torch import nn
+
+__all__ = ["ActorCritic", "ObservationLayout", "observation_layout", "to_tensor"]
+
+
+class ObservationLayout:
+    """Which parts of an observation are an image and a vector (keys for a Dict, None otherwise)."""
+
+    def __init__(self, image_key, vector_key, image_shape, vector_size, image_is_uint8, is_dict):
+        self.image_key, self.vector_key = image_key, vector_key
+        self.image_shape, self.vector_size = image_shape, vector_size
+        self.image_is_uint8, self.is_dict = image_is_uint8, is_dict
+
+
+def observation_layout(space: spaces.Space) -> ObservationLayout:
+    """Split an observation space into (image, vector) parts; unsupported spaces raise ``ValueError``."""
+    if isinstance(space, spaces.Box):
+        if len(space.shape) == 1:
+            return ObservationLayout(None, "", None, space.shape[0], False, False)
+        if len(space.shape) == 3:
+            return ObservationLayout("", None, space.shape, 0, space.dtype == np.uint8, False)
+        raise ValueError(f"observation space {space} must be a vector (n,) or a channels-first image (c, h, w)")
+    if isinstance(space, spaces.Dict):
+        images = [k for k, s in space.spaces.items() if isinstance(s, spaces.Box) and len(s.shape) == 3]
+        vectors = [k for k, s in space.spaces.items() if isinstance(s, spaces.Box) and len(s.shape) == 1]
+        if len(images) > 1 or len(vectors) > 1 or len(images) + len(vectors) != len(space.spaces) or not space.spaces:
+            raise ValueError(f"a Dict observation must hold one image (c, h, w) and/or one vector (n,); got {space}")
+        image = images[0] if images else None
+        vector = vectors[0] if vectors else None
+        return ObservationLayout(image, vector, space[image].shape if image else None,
+                                 space[vector].shape[0] if vector else 0,
+                                 bool(image and space[image].dtype == np.uint8), True)
+    raise ValueError(f"unsupported observation space {space}; use a Box or a Dict of one image and one vector")
+
+
+def to_tensor(layout: ObservationLayout, obs, batched: bool) -> tuple[torch.Tensor | None, torch.Tensor | None]:
+    """(image, vector) float tensors with a batch dimension from one or a batch of observations."""
+    def part(key, ndim):
+        if key is None:
+            return None
+        x = obs[key] if layout.is_dict else obs
+        t = torch.as_tensor(np.asarray(x))
+        if not batched:
+            t = t.unsqueeze(0)
+        if t.ndim != ndim + 1:
+            raise ValueError(f"observation part {key or 'obs'!r} has shape {tuple(t.shape)}; "
+                             f"expected {ndim} dims + batch")
+        return t
+    image = part(layout.image_key, 3)
+    if image is not None:
+        image = image.float() / 255.0 if layout.image_is_uint8 else image.float()
+    vector = part(layout.vector_key, 1)
+    return image, (vector.float() if vector is not None else None)
+
+
+class ActorCritic(nn.Module):
+    """Conv + dense encoder, GRU (or dense) core, Gaussian actor and value critic."""
+
+    def __init__(self, observation_space: spaces.Space, action_space: spaces.Space, recurrent: bool = True,
+                 hidden_size: int = 256, init_log_std: float = -0.5):
+        super().__init__()
+        if not isinstance(action_space, spaces.Box) or len(action_space.shape) != 1:
+            raise ValueError(f"action space {action_space} must be a 1-D Box")
+        self.layout = observation_layout(observation_space)
+        self.recurrent, self.hidden_size = bool(recurrent), int(hidden_size)
+        features = 0
+        if self.layout.image_key is not None:
+            c, h, w = self.layout.image_shape
+            self.conv = nn.Sequential(
+                nn.Conv2d(c, 16, 8, stride=4), nn.ReLU(),
+                nn.Conv2d(16, 32, 4, stride=2), nn.ReLU(),
+                nn.Conv2d(32, 32, 3, stride=2), nn.ReLU(),
+                nn.Flatten(),
+            )
+            with torch.no_grad():
+                features += self.conv(torch.zeros(1, c, h, w)).shape[1]
+        if self.layout.vector_key is not None:
+            self.dense = nn.Sequential(nn.Linear(self.layout.vector_size, 64), nn.ReLU())
+            features += 64
+        if self.recurrent:
+            self.core = nn.GRUCell(features, self.hidden_size)
+        else:
+            self.core = nn.Sequential(nn.Linear(features, self.hidden_size), nn.ReLU())
+        n_act = action_space.shape[0]
+        self.mean = nn.Linear(self.hidden_size, n_act)
+        self.log_std = nn.Parameter(torch.full((n_act,), float(init_log_std)))
+        self.value = nn.Linear(self.hidden_size, 1)
+        nn.init.orthogonal_(self.mean.weight, 0.01)
+        nn.init.zeros_(self.mean.bias)
+        nn.init.orthogonal_(self.value.weight, 1.0)
+        nn.init.zeros_(self.value.bias)
+
+    def initial_state(self, batch: int = 1) -> torch.Tensor:
+        """The hidden state at an episode start (zeros)."""
+        return torch.zeros(batch, self.hidden_size)
+
+    def forward(self, image, vector, hidden):
+        """(mean, log_std, value, new hidden) for a batch; ``hidden`` is ignored by the dense core."""
+        parts = []
+        if image is not None:
+            parts.append(self.conv(image))
+        if vector is not None:
+            parts.append(self.dense(vector))
+        x = torch.cat(parts, dim=1) if len(parts) > 1 else parts[0]
+        if self.recurrent:
+            h = self.core(x, hidden)
+            out = h
+        else:
+            out = self.core(x)
+            h = hidden
+        return self.mean(out), self.log_std.expand(out.shape[0], -1), self.value(out).squeeze(1), h

@@ -1,0 +1,213 @@
+"""A3C worker and evaluator processes (spawned; one torch thread each).
+
+A worker keeps a local copy of the shared actor-critic. Each update it pulls the shared
+weights, plays up to ``n_steps`` steps (stopping early at an episode end), computes
+n-step returns (``returns.py``; bootstrapped from V(s_T) at the n-step boundary and on
+truncation, 0 on termination), and the loss
+
+    L = -sum log pi(a_t|s_t) A_t - entropy_coef sum H_t + value_coef sum (R_t - V(s_t))^2 / 2
+
+with A_t = R_t - V(s_t) detached. The local gradients, clipped to ``max_grad_norm``, are
+handed to the shared parameters and the shared Adam steps them (hogwild: no lock).
+Local gradients are set to None after every update so they never accumulate. The GRU
+state is reset at episode starts and detached at every rollout boundary.
+
+Messages to the trainer go through one queue: ``("episode", rank, stats)`` at every
+episode end, ``("eval", stats)`` from the evaluator and ``("error", name, traceback)``
+when a process raises (it then exits; the trainer stops the run).
+"""
+
+from __future__ import annotations
+
+import signal
+import time
+import traceback
+from typing import Any
+
+import numpy as np
+import torch
+from torch.distributions import Normal
+
+from navzoo.agents.a3c.model import ActorCritic, to_tensor
+from navzoo.agents.a3c.returns import bootstrap_value, n_step_returns
+
+__all__ = ["make_env", "worker_main", "evaluator_main", "run_update", "set_env_level", "scale_action",
+           "evaluate_policy"]
+
+
+def scale_action(space, action: torch.Tensor) -> np.ndarray:
+    """A policy output clipped to [-1, 1] and mapped affinely onto the Box's bounds (identity for [-1, 1])."""
+    a = action.detach().clamp(-1.0, 1.0).numpy().astype(np.float64)
+    low, high = np.asarray(space.low, dtype=np.float64), np.asarray(space.high, dtype=np.float64)
+    finite = np.isfinite(low) & np.isfinite(high)
+    a = np.where(finite, low + (a + 1.0) * 0.5 * (high - low), a)
+    return a.astype(space.dtype)
+
+
+def make_env(env_spec: dict):
+    """Build an env from ``{"id": ..., "kwargs": {...}}`` or ``{"factory": callable}``."""
+    if "factory" in env_spec:
+        return env_spec["factory"]()
+    import gymnasium as gym
+
+    import navzoo  # noqa: F401  (registers the navzoo ids in a spawned process)
+
+    return gym.make(env_spec["id"], **env_spec.get("kwargs", {}))
+
+
+def set_env_level(env, level: int) -> None:
+    """Call the env's ``set_level`` (a curriculum env) for a level >= 1; others are left alone."""
+    if int(level) < 1:
+        return
+    setter = getattr(env.unwrapped, "set_level", None)
+    if setter is not None:
+        setter(int(level))
+
+
+def _quiet_child() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the trainer's to handle
+    torch.set_num_threads(1)
+
+
+def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hidden, hp: dict):
+    """One n-step rollout and update.
+
+    Returns (obs, hidden, finished-episode info or None, steps, reward sum, (policy loss,
+    value loss, mean entropy)).
+    """
+    local.load_state_dict(shared.state_dict())
+    hidden = hidden.detach()
+    log_probs, values, entropies, rewards = [], [], [], []
+    terminated = truncated = False
+    info: dict[str, Any] = {}
+    for _ in range(hp["n_steps"]):
+        image, vector = to_tensor(local.layout, obs, batched=False)
+        mean, log_std, value, hidden = local(image, vector, hidden)
+        dist = Normal(mean, log_std.exp())
+        action = dist.sample()
+        log_probs.append(dist.log_prob(action).sum())
+        entropies.append(dist.entropy().sum())
+        values.append(value[0])
+        obs, reward, terminated, truncated, info = env.step(scale_action(env.action_space, action[0]))
+        rewards.append(float(reward))
+        if terminated or truncated:
+            break
+    last_value = 0.0
+    if not terminated:
+        with torch.no_grad():
+            image, vector = to_tensor(local.layout, obs, batched=False)
+            last_value = float(local(image, vector, hidden)[2][0])
+    returns = torch.as_tensor(n_step_returns(rewards, bootstrap_value(terminated, last_value), hp["gamma"]),
+                              dtype=torch.float32)
+    values_t = torch.stack(values)
+    advantages = returns - values_t
+    policy_loss = -(torch.stack(log_probs) * advantages.detach()).sum()
+    value_loss = 0.5 * advantages.pow(2).sum()
+    entropy = torch.stack(entropies).sum()
+    loss = policy_loss + hp["value_coef"] * value_loss - hp["entropy_coef"] * entropy
+    local.zero_grad(set_to_none=True)
+    loss.backward()
+    torch.nn.utils.clip_grad_norm_(local.parameters(), hp["max_grad_norm"])
+    for lp, sp in zip(local.parameters(), shared.parameters()):
+        sp.grad = None if lp.grad is None else lp.grad.clone()
+    optimizer.step()
+    for sp in shared.parameters():
+        sp.grad = None
+    local.zero_grad(set_to_none=True)
+    losses = (float(policy_loss.detach()), float(value_loss.detach()), float(entropy.detach()) / len(rewards))
+    done_info = None
+    if terminated or truncated:
+        done_info = {"terminated": terminated, "truncated": truncated, **info}
+    return obs, hidden, done_info, len(rewards), float(sum(rewards)), losses
+
+
+def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared: ActorCritic, optimizer,
+                counters: dict, stop, queue) -> None:
+    """Body of worker ``rank``: play and update until ``stop`` is set."""
+    try:
+        _quiet_child()
+        torch.manual_seed(hp["seed"] * 1000 + rank)
+        env = make_env(env_spec)
+        local = ActorCritic(env.observation_space, env.action_space, **model_kwargs)
+        level = counters["level"].value
+        set_env_level(env, level)
+        obs, _ = env.reset(seed=hp["seed"] * 1000 + rank + 100 * hp.get("session", 0))
+        hidden = local.initial_state()
+        ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(3), 0
+        t0 = time.perf_counter()
+        while not stop.is_set():
+            obs, hidden, done, n, reward, losses = run_update(local, shared, optimizer, env, obs, hidden, hp)
+            with counters["steps"].get_lock():
+                counters["steps"].value += n
+            ep_len += n
+            losses_sum += losses
+            updates += 1
+            ep_return += reward
+            if done is not None:
+                with counters["episodes"].get_lock():
+                    counters["episodes"].value += 1
+                    episode = counters["episodes"].value
+                stats = {
+                    "episode": episode, "return": ep_return, "length": ep_len,
+                    "success": bool(done.get("is_success", False)), "level": int(done.get("level", level)),
+                    "terminated": bool(done["terminated"]), "truncated": bool(done["truncated"]),
+                    "policy_loss": losses_sum[0] / updates, "value_loss": losses_sum[1] / updates,
+                    "entropy": losses_sum[2] / updates, "seconds": time.perf_counter() - t0,
+                }
+                queue.put(("episode", rank, stats))
+                level = counters["level"].value
+                set_env_level(env, level)
+                obs, _ = env.reset()
+                hidden = local.initial_state()
+                ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(3), 0
+    except Exception:
+        queue.put(("error", f"worker {rank}", traceback.format_exc()))
+
+
+def evaluate_policy(model: ActorCritic, env, episodes: int, seed_base: int) -> dict:
+    """Deterministic (mean action) episodes with fixed seeds: success rate, mean return and length."""
+    successes, returns, lengths = [], [], []
+    with torch.no_grad():
+        for i in range(episodes):
+            obs, _ = env.reset(seed=seed_base + i)
+            hidden = model.initial_state()
+            done, ret, n = False, 0.0, 0
+            while not done:
+                image, vector = to_tensor(model.layout, obs, batched=False)
+                mean, _, _, hidden = model(image, vector, hidden)
+                obs, reward, terminated, truncated, info = env.step(scale_action(env.action_space, mean[0]))
+                ret += float(reward)
+                n += 1
+                done = terminated or truncated
+            successes.append(bool(info.get("is_success", False)))
+            returns.append(ret)
+            lengths.append(n)
+    return {"success_rate": float(np.mean(successes)), "return": float(np.mean(returns)),
+            "length": float(np.mean(lengths)), "successes": successes}
+
+
+def evaluator_main(env_spec: dict, model_kwargs: dict, eval_cfg: dict, shared: ActorCritic, counters: dict,
+                   stop, queue) -> None:
+    """Evaluate snapshots of the shared model when the episode count passes each milestone."""
+    try:
+        _quiet_child()
+        env = make_env(env_spec)
+        if eval_cfg.get("level") is not None:
+            set_env_level(env, eval_cfg["level"])
+        model = ActorCritic(env.observation_space, env.action_space, **model_kwargs)
+        pending = sorted(int(m) for m in eval_cfg["milestones"] if int(m) > eval_cfg.get("done_until", 0))
+        while pending:
+            episodes = counters["episodes"].value
+            if episodes >= pending[0]:
+                milestone = pending.pop(0)
+                model.load_state_dict(shared.state_dict())
+                result = evaluate_policy(model, env, int(eval_cfg["episodes"]), int(eval_cfg["seed_base"]))
+                queue.put(("eval", {"milestone": milestone, "at_episode": episodes,
+                                    "at_step": counters["steps"].value, **result}))
+            elif stop.is_set() and counters["final"].value:
+                break  # training ended before this milestone
+            else:
+                time.sleep(0.2)
+        queue.put(("eval_done", None))
+    except Exception:
+        queue.put(("error", "evaluator", traceback.format_exc()))

@@ -1,0 +1,21 @@
+# GRU-A3C (spec/quad_gru_a3c.md): asynchronous CPU workers, GRU(256) core, shared Adam
+name: gru_a3c
+kind: a3c                 # trained by navzoo.zoo.train_a3c, not by SB3
+total_episodes: 5000
+model:
+  _target_: navzoo.agents.a3c.GRUA3C
+  n_workers: 2
+  n_steps: 5
+  gamma: 0.99
+  learning_rate: 0.0001
+  entropy_coef: 0.01
+  value_coef: 0.5
+  max_grad_norm: 40.0
+  hidden_size: 256
+  init_log_std: -0.5
+  checkpoint_every: 250   # episodes
+curriculum: null          # e.g. {levels: [1, 2, 3, 4], promote: 0.75, demote: null, window: 100}
+evaluation:               # the evaluator process: deterministic episodes on this level at each milestone
+  level: 4
+  episodes: 50
+  milestones: [1000, 2000, 3000, 4000, 5000]

@@ -1,0 +1,55 @@
+"""Tiny envs for the A3C tests; a module of its own so spawned workers can import them."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+
+class CountingEnv(gym.Env):
+    """Observation = step / 10, reward 1 per step; ends by termination or truncation at fixed steps."""
+
+    def __init__(self, terminate_at: int | None = 3, truncate_at: int | None = None, success: bool = True):
+        self.observation_space = spaces.Box(-10.0, 10.0, (1,), np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self.terminate_at, self.truncate_at, self.success = terminate_at, truncate_at, success
+        self.level = 1
+        self.t = 0
+
+    def set_level(self, level: int) -> None:
+        self.level = int(level)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.t = 0
+        return np.array([0.0], dtype=np.float32), {"level": self.level}
+
+    def step(self, action):
+        self.t += 1
+        terminated = self.terminate_at is not None and self.t >= self.terminate_at
+        truncated = not terminated and self.truncate_at is not None and self.t >= self.truncate_at
+        info = {"level": self.level, "is_success": bool(terminated and self.success)}
+        return np.array([self.t / 10.0], dtype=np.float32), 1.0, terminated, truncated, info
+
+
+class FailingEnv(CountingEnv):
+    """Raises inside ``step`` after ``after`` steps (crash handling)."""
+
+    def __init__(self, after: int = 20):
+        super().__init__(terminate_at=5)
+        self.after, self.count = after, 0
+
+    def step(self, action):
+        self.count += 1
+        if self.count > self.after:
+            raise RuntimeError(f"injected failure after {self.after} steps")
+        return super().step(action)
+
+
+def counting_env(**kwargs) -> CountingEnv:
+    return CountingEnv(**kwargs)
+
+
+def failing_env() -> FailingEnv:
+    return FailingEnv()

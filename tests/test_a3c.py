@@ -1,0 +1,293 @@
+"""GRU-A3C / A3C: shared Adam, gradients, returns, hidden state, persistence, crashes, resume, zoo."""
+
+from __future__ import annotations
+
+import functools
+import json
+import multiprocessing as mp
+import signal
+import subprocess
+import sys
+import time
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from gymnasium import spaces
+
+import navzoo.envs  # noqa: F401  (registers the ids)
+from navzoo.agents.a3c.agent import A3C, GRUA3C, WorkerError
+from navzoo.agents.a3c.model import ActorCritic, observation_layout, to_tensor
+from navzoo.agents.a3c.returns import bootstrap_value, n_step_returns
+from navzoo.agents.a3c.shared_adam import SharedAdam
+from navzoo.agents.a3c.worker import run_update, scale_action
+from navzoo.callbacks.curriculum import CurriculumCallback, LevelCurriculum
+from navzoo.zoo.train_a3c import build_a3c_agent
+
+from .a3c_helpers import CountingEnv, counting_env, failing_env
+from .zoo_helpers import navzoo
+
+HP = {"n_steps": 5, "gamma": 0.9, "entropy_coef": 0.01, "value_coef": 0.5, "max_grad_norm": 1e9, "seed": 0}
+
+
+def test_shared_adam_matches_torch_adam():
+    torch.manual_seed(0)
+    a, b = torch.nn.Linear(4, 3), torch.nn.Linear(4, 3)
+    b.load_state_dict(a.state_dict())
+    ours, theirs = SharedAdam(a.parameters(), lr=1e-2), torch.optim.Adam(b.parameters(), lr=1e-2)
+    for step in range(20):
+        x = torch.randn(8, 4, generator=torch.Generator().manual_seed(step))
+        for model, opt in ((a, ours), (b, theirs)):
+            opt.zero_grad()
+            model(x).pow(2).sum().backward()
+            opt.step()
+    for p, q in zip(a.parameters(), b.parameters()):
+        torch.testing.assert_close(p, q, rtol=0, atol=1e-7)
+    state = ours.state[next(a.parameters())]
+    assert all(v.is_shared() for v in state.values()) and float(state["step"]) == 20.0
+
+
+def test_shared_adam_round_trips_its_state_in_place():
+    model = torch.nn.Linear(2, 2)
+    opt = SharedAdam(model.parameters(), lr=1e-3)
+    model(torch.ones(1, 2)).sum().backward()
+    opt.step()
+    saved = opt.state_dict()
+    other = SharedAdam(torch.nn.Linear(2, 2).parameters(), lr=1e-3)
+    other.load_state_dict(saved)
+    p = next(iter(other.state))
+    assert other.state[p]["exp_avg"].is_shared() and float(other.state[p]["step"]) == 1.0
+    with pytest.raises(ValueError, match="lr"):
+        SharedAdam(model.parameters(), lr=0.0)
+
+
+def test_n_step_returns_by_hand():
+    np.testing.assert_allclose(n_step_returns([1.0, 2.0, 3.0], 10.0, 0.5), [1 + 1 + 0.75 + 1.25, 2 + 1.5 + 2.5, 3 + 5])
+    np.testing.assert_allclose(n_step_returns([1.0, 1.0], 0.0, 1.0), [2.0, 1.0])
+    assert bootstrap_value(terminated=True, last_value=7.0) == 0.0
+    assert bootstrap_value(terminated=False, last_value=7.0) == 7.0  # truncation or the n-step boundary
+    with pytest.raises(ValueError, match="gamma"):
+        n_step_returns([1.0], 0.0, 1.5)
+
+
+class RecordingOptimizer:
+    """Stands in for the shared Adam: records the gradients handed to the shared parameters."""
+
+    def __init__(self, params):
+        self.params, self.grads = list(params), []
+
+    def step(self):
+        self.grads.append([p.grad.clone() for p in self.params])
+
+
+def _value_loss(model, env_factory, rewards, terminated):
+    """0.5 sum (R_t - V(s_t))^2 computed by hand for a CountingEnv rollout from its start."""
+    env = env_factory()
+    obs, _ = env.reset()
+    h = model.initial_state()
+    values, observations = [], [obs]
+    for _ in rewards:
+        with torch.no_grad():
+            v = model(None, torch.as_tensor(obs)[None], h)
+        values.append(float(v[2][0]))
+        obs = env.step(np.zeros(1))[0]
+        observations.append(obs)
+    last = 0.0 if terminated else float(model(None, torch.as_tensor(obs)[None], h)[2][0])
+    returns = n_step_returns(rewards, last, HP["gamma"])
+    return 0.5 * float(((returns - np.array(values)) ** 2).sum())
+
+
+@pytest.mark.parametrize("kwargs, terminated", [({"terminate_at": 3}, True),
+                                                ({"terminate_at": None, "truncate_at": 3}, False)])
+def test_rollout_bootstraps_only_on_truncation(kwargs, terminated):
+    env_factory = functools.partial(CountingEnv, **kwargs)
+    torch.manual_seed(0)
+    shared = ActorCritic(env_factory().observation_space, env_factory().action_space, recurrent=False)
+    local = ActorCritic(env_factory().observation_space, env_factory().action_space, recurrent=False)
+    env = env_factory()
+    obs, _ = env.reset()
+    _, _, done, n, reward, losses = run_update(local, shared, RecordingOptimizer(shared.parameters()), env, obs,
+                                               local.initial_state(), HP)
+    assert n == 3 and reward == 3.0 and done["terminated"] is terminated and done["truncated"] is not terminated
+    assert losses[1] == pytest.approx(_value_loss(shared, env_factory, [1.0, 1.0, 1.0], terminated), rel=1e-5)
+
+
+def test_local_gradients_do_not_accumulate():
+    env_factory = functools.partial(CountingEnv, terminate_at=None)
+    shared = ActorCritic(env_factory().observation_space, env_factory().action_space, recurrent=True, hidden_size=8)
+    local = ActorCritic(env_factory().observation_space, env_factory().action_space, recurrent=True, hidden_size=8)
+    opt = RecordingOptimizer(shared.parameters())
+    for _ in range(2):  # the same rollout twice (same start, same sampling seed, weights unchanged)
+        env = env_factory()
+        obs, _ = env.reset()
+        torch.manual_seed(123)
+        run_update(local, shared, opt, env, obs, local.initial_state(), HP)
+        assert all(p.grad is None for p in local.parameters())
+        assert all(p.grad is None for p in shared.parameters())
+    for g1, g2 in zip(*opt.grads):
+        torch.testing.assert_close(g1, g2)  # accumulation would make the second twice the first
+
+
+def test_model_fits_box_image_and_dict_spaces():
+    act = spaces.Box(-1, 1, (2,), np.float32)
+    quad = gym.make("QuadDepthAvoid-v0").observation_space
+    for space in (spaces.Box(-1, 1, (5,), np.float32), spaces.Box(0, 255, (1, 84, 84), np.uint8), quad):
+        model = ActorCritic(space, act)
+        obs = space.sample()
+        image, vector = to_tensor(model.layout, obs, batched=False)
+        mean, log_std, value, h = model(image, vector, model.initial_state())
+        assert mean.shape == (1, 2) and value.shape == (1,) and h.shape == (1, 256)
+    assert observation_layout(quad).image_is_uint8
+    with pytest.raises(ValueError, match="Dict"):
+        ActorCritic(spaces.Dict({"a": spaces.Box(0, 1, (2,)), "b": spaces.Box(0, 1, (3,))}), act)
+    with pytest.raises(ValueError, match="action space"):
+        ActorCritic(spaces.Box(-1, 1, (3,)), spaces.Discrete(2))
+
+
+def test_gru_state_resets_at_episode_start_and_a3c_has_none():
+    agent = GRUA3C(functools.partial(counting_env), hidden_size=16)
+    obs = np.array([[0.3], [0.3]], dtype=np.float32)
+    fresh, _ = agent.predict(obs)
+    _, state = agent.predict(obs, state=np.ones((2, 16), dtype=np.float32))
+    carried, _ = agent.predict(obs, state=state)
+    reset, _ = agent.predict(obs, state=state, episode_start=np.array([True, False]))
+    np.testing.assert_array_equal(reset[0], fresh[0])
+    np.testing.assert_array_equal(reset[1], carried[1])
+    dense = A3C(functools.partial(counting_env), hidden_size=16)
+    assert not dense.model.recurrent
+    a1, _ = dense.predict(obs[0], state=np.ones((1, 16), dtype=np.float32))
+    np.testing.assert_array_equal(a1, dense.predict(obs[0])[0])
+
+
+def test_actions_are_scaled_to_the_box():
+    box = spaces.Box(-2.0, 2.0, (1,), np.float32)
+    assert scale_action(box, torch.tensor([0.5])) == pytest.approx([1.0])
+    assert scale_action(box, torch.tensor([3.0])) == pytest.approx([2.0])
+
+
+def test_save_load_round_trip_gives_identical_actions(tmp_path):
+    agent = GRUA3C("QuadDepthAvoid-v0", hidden_size=32, seed=3)
+    env = gym.make("QuadDepthAvoid-v0")
+    obs, _ = env.reset(seed=0)
+    a, h = agent.predict(obs)
+    a2, _ = agent.predict(obs, state=h)
+    agent.save(tmp_path / "m.pt")
+    other = GRUA3C.load(tmp_path / "m.pt")
+    b, hb = other.predict(obs)
+    np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(a2, other.predict(obs, state=hb)[0])
+    assert other.model_kwargs == agent.model_kwargs and (tmp_path / "m.pt").stat().st_size < 5e6
+
+
+def test_learns_counts_and_curriculum_promotes(tmp_path):
+    curriculum = LevelCurriculum(levels=(1, 2, 3), promote=0.5, window=5)
+    agent = GRUA3C(functools.partial(counting_env), n_workers=2, hidden_size=8, curriculum=curriculum,
+                   eval_milestones=[10, 20], eval_episodes=2)
+    agent.learn(total_episodes=20, log_dir=tmp_path, progress_bar=False)
+    assert agent.num_episodes >= 20 and agent.num_timesteps >= 20 * 3
+    assert agent.level == 3 and curriculum.level == 3  # every episode succeeds: promoted twice
+    assert [e["milestone"] for e in agent.evaluations] == [10, 20]
+    assert json.loads((tmp_path / "evaluations.json").read_text())[0]["success_rate"] == 1.0
+    assert any((tmp_path / "tb").iterdir()) and (tmp_path / "checkpoint.pt").is_file()
+    assert mp.active_children() == []
+
+
+def test_resume_continues_from_the_checkpoint(tmp_path):
+    agent = GRUA3C(functools.partial(counting_env), n_workers=1, hidden_size=8)
+    agent.learn(total_episodes=10, log_dir=tmp_path, progress_bar=False)
+    first = agent.num_episodes
+    resumed = GRUA3C(functools.partial(counting_env), n_workers=1, hidden_size=8)
+    resumed.learn(total_episodes=first + 10, log_dir=tmp_path, progress_bar=False, resume=True)
+    assert resumed.num_episodes >= first + 10 and resumed.sessions == 2
+    done = GRUA3C(functools.partial(counting_env), n_workers=1, hidden_size=8)
+    done.learn(total_episodes=first, log_dir=tmp_path, progress_bar=False, resume=True)  # already there
+    assert done.num_episodes == resumed.num_episodes
+
+
+def test_a_failing_worker_stops_the_run_with_its_traceback():
+    agent = GRUA3C(failing_env, n_workers=2, hidden_size=8)
+    t0 = time.perf_counter()
+    with pytest.raises(WorkerError, match="injected failure after 20 steps"):
+        agent.learn(total_episodes=10_000, progress_bar=False)
+    assert time.perf_counter() - t0 < 60
+    assert mp.active_children() == []
+
+
+def test_ctrl_c_writes_a_checkpoint(tmp_path):
+    code = ("import functools, sys; sys.path.insert(0, '.');"
+            "from navzoo.agents.a3c import GRUA3C; from tests.a3c_helpers import counting_env;"
+            f"GRUA3C(functools.partial(counting_env), n_workers=1, hidden_size=8).learn("
+            f"total_episodes=10**7, log_dir={str(tmp_path)!r}, progress_bar=False)")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while not (tmp_path / "tb").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(3.0)  # let it train a little
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode != 0 and "KeyboardInterrupt" in err
+    payload = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
+    assert payload["num_episodes"] > 0
+
+
+@pytest.mark.parametrize("kwargs", [{"n_workers": 0}, {"n_steps": 0}, {"gamma": 2.0}, {"max_grad_norm": 0.0}])
+def test_bad_hyper_parameters_raise(kwargs):
+    with pytest.raises(ValueError):
+        GRUA3C(functools.partial(counting_env), **kwargs)
+
+
+def test_learn_needs_one_budget():
+    agent = GRUA3C(functools.partial(counting_env), hidden_size=8)
+    with pytest.raises(ValueError, match="exactly one"):
+        agent.learn()
+
+
+def test_level_curriculum_rules():
+    c = LevelCurriculum(levels=(1, 2, 3), promote=0.6, demote=0.2, window=5)
+    assert [c.record(True, 1) for _ in range(4)] == [None] * 4
+    assert c.record(False, 1) == 2  # 4 / 5 >= 0.6
+    assert c.record(True, 1) is None and len(c.history) == 0  # an old-level episode does not count
+    assert [c.record(False, 2) for _ in range(5)][-1] == 1  # 0 / 5 < 0.2: demoted
+    for bad in ({"promote": 0.0}, {"demote": 0.9, "promote": 0.5}, {"window": 0}, {"levels": ()}, {"start": 7}):
+        with pytest.raises(ValueError):
+            LevelCurriculum(**bad)
+
+
+def test_sb3_curriculum_callback_sets_the_level():
+    from stable_baselines3 import A2C
+    from stable_baselines3.common.env_util import make_vec_env
+
+    venv = make_vec_env(functools.partial(counting_env), n_envs=2)
+    cb = CurriculumCallback(LevelCurriculum(levels=(1, 2), promote=1.0, window=4))
+    A2C("MlpPolicy", venv, n_steps=5, seed=0).learn(100, callback=cb)
+    assert cb.curriculum.level == 2 and venv.get_attr("level") == [2, 2]
+
+
+def test_zoo_trains_and_evaluates_an_a3c_run(tmp_path):
+    overrides = [f"run_root={tmp_path}", "agent.total_episodes=6", "agent.model.n_workers=1",
+                 "agent.model.hidden_size=16", "agent.evaluation.milestones=[3]", "agent.evaluation.episodes=1",
+                 "callbacks.final_eval_episodes=2", "callbacks.progress_bar=false"]
+    navzoo("train", "experiment=quad_gru_a3c_cl", *overrides)
+    run = tmp_path / "quad_gru_a3c_cl" / "0"
+    assert (run / "final_model.pt").is_file() and json.loads((run / "eval.json").read_text())["episodes"] == 2
+    assert json.loads((run / "evaluations.json").read_text())[0]["milestone"] == 3
+    navzoo("evaluate", "--run", str(run), "--suite", "quad_levels_small", "--episodes", "1", "--workers", "0",
+           "--out-dir", str(tmp_path / "results"))
+    result = json.loads((tmp_path / "results" / "quad_levels_small" / "quad_gru_a3c_cl__seed0.json").read_text())
+    assert result["agent"]["kind"] == "a3c" and len(result["cells"]) == 4
+
+
+def test_run_config_builds_the_agent_it_describes():
+    from hydra import compose, initialize_config_module
+
+    with initialize_config_module(config_module="navzoo.zoo_configs", version_base="1.3"):
+        cfg = compose(config_name="train", overrides=["experiment=quad_gru_a3c_cl", "agent.model.hidden_size=16"])
+    agent = build_a3c_agent(cfg)
+    assert isinstance(agent, GRUA3C) and agent.model.recurrent and agent.n_workers == 2
+    assert agent.curriculum.levels == [1, 2, 3, 4] and agent.curriculum.promote == 0.75 and agent.level == 1
+    assert agent.eval_cfg["level"] == 4 and agent.eval_cfg["milestones"] == [1000, 2000, 3000, 4000, 5000]
+    with initialize_config_module(config_module="navzoo.zoo_configs", version_base="1.3"):
+        cfg = compose(config_name="train", overrides=["experiment=quad_a3c", "agent.model.hidden_size=16"])
+    plain = build_a3c_agent(cfg)
+    assert isinstance(plain, A3C) and not plain.model.recurrent and plain.curriculum is None and plain.level == 4
