@@ -291,3 +291,20 @@ def test_run_config_builds_the_agent_it_describes():
         cfg = compose(config_name="train", overrides=["experiment=quad_a3c", "agent.model.hidden_size=16"])
     plain = build_a3c_agent(cfg)
     assert isinstance(plain, A3C) and not plain.model.recurrent and plain.curriculum is None and plain.level == 4
+
+
+def test_sb3_milestone_callback_evaluates_and_stops_at_the_episode_budget(tmp_path):
+    from stable_baselines3 import A2C
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from navzoo.callbacks.milestones import MilestoneEvalCallback
+
+    venv = make_vec_env(functools.partial(counting_env), n_envs=2)
+    cb = MilestoneEvalCallback(counting_env, {"terminate_at": 4}, milestones=[4, 8], episodes=2, total_episodes=10,
+                               log_path=tmp_path / "evaluations.json")
+    model = A2C("MlpPolicy", venv, n_steps=5, seed=0).learn(10_000, callback=cb)
+    assert 10 <= cb.n_episodes <= 12 and model.num_timesteps < 100  # stopped by the episode budget
+    assert [e["milestone"] for e in cb.evaluations] == [4, 8]
+    assert cb.evaluations[0]["length"] == 4.0 and cb.evaluations[0]["success_rate"] == 1.0
+    resumed = MilestoneEvalCallback(counting_env, {}, milestones=[4, 8, 12], log_path=tmp_path / "evaluations.json")
+    assert resumed.n_episodes == cb.evaluations[-1]["at_episode"] and resumed._pending() == [12]

@@ -1,8 +1,10 @@
-"""SB3 callbacks: episode metrics and SPS logging, checkpoint pruning, level curriculum."""
+"""SB3 callbacks: episode metrics and SPS, checkpoint pruning, level curriculum, milestone evaluation."""
 
 from navzoo.callbacks.checkpoint import RunCheckpointCallback, latest_checkpoint
 from navzoo.callbacks.curriculum import CurriculumCallback, LevelCurriculum
 from navzoo.callbacks.metrics import EpisodeMetricsCallback
+from navzoo.callbacks.milestones import MilestoneEvalCallback
 
-__all__ = ["CurriculumCallback", "EpisodeMetricsCallback", "LevelCurriculum", "RunCheckpointCallback",
+__all__ = ["CurriculumCallback", "EpisodeMetricsCallback", "LevelCurriculum", "MilestoneEvalCallback",
+           "RunCheckpointCallback",
            "latest_checkpoint"]

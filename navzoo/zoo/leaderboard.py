@@ -76,7 +76,8 @@ def aggregate(runs: list[dict], reps: int = 2000) -> dict:
         n = min(len(e) for e in eps)
         table["overall"] = _interval(np.stack([e[:n] for e in eps], 1), metrics.aggregate_mean, reps, 99)
         label = "mean, CI over episodes (1 seed)"
-    rates = {c: {k: float(np.mean([r["cells"][c].get(k, 0.0) for r in runs])) for k in _FAILURES} for c in cells}
+    rates = {c: {k: float(np.mean([r["cells"][c].get(k, 0.0) for r in runs])) for k in _FAILURES
+                 if any(k in r["cells"][c] for r in runs)} for c in cells}
     return {"cells": cells, "success": table, "rates": rates, "seeds": n_seeds, "label": label,
             "episodes": runs[0].get("episodes_per_cell")}
 
@@ -166,14 +167,17 @@ def write_leaderboard(results_dir: str | Path = "benchmarks/results",
                   "| agent | seeds | " + " | ".join(first["cells"]) + " | overall |",
                   "|---|---:|" + "---|" * (len(first["cells"]) + 1)]
         lines += [markdown_row(name, agg) for name, agg in aggs.items()]
-        kinds = [k for k in _FAILURES if k in ("collision_rate", "timeout_rate")
-                 or any(agg["rates"][c][k] > 0 for agg in aggs.values() for c in agg["cells"])]
-        label = " / ".join(k.removesuffix("_rate").replace("_", " ") for k in kinds)
-        lines += ["", f"Failure rates per cell, {label} (mean over seeds):", "",
-                  "| agent | " + " | ".join(first["cells"]) + " |", "|---|" + "---|" * len(first["cells"])]
-        for name, agg in aggs.items():
-            cells = " | ".join(" / ".join(f"{agg['rates'][c][k]:.2f}" for k in kinds) for c in agg["cells"])
-            lines.append(f"| {name} | {cells} |")
+        present = [k for k in _FAILURES if any(k in agg["rates"][c] for agg in aggs.values() for c in agg["cells"])]
+        kinds = [k for k in present if k in ("collision_rate", "timeout_rate")
+                 or any(agg["rates"][c].get(k, 0.0) > 0 for agg in aggs.values() for c in agg["cells"])]
+        if kinds:
+            label = " / ".join(k.removesuffix("_rate").replace("_", " ") for k in kinds)
+            lines += ["", f"Failure rates per cell, {label} (mean over seeds):", "",
+                      "| agent | " + " | ".join(first["cells"]) + " |", "|---|" + "---|" * len(first["cells"])]
+            for name, agg in aggs.items():
+                cells = " | ".join(" / ".join(f"{agg['rates'][c].get(k, 0.0):.2f}" for k in kinds)
+                                   for c in agg["cells"])
+                lines.append(f"| {name} | {cells} |")
         notes = {name: runs[0]["note"] for name, runs in sorted(experiments.items()) if runs[0].get("note")}
         if notes:
             lines += ["", "Notes:", ""] + [f"- `{name}`: {note}" for name, note in notes.items()]

@@ -29,7 +29,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from navzoo.agents.sb3 import algorithm_class, build_model, load_model
 from navzoo.agents.sb3_vec import make_sb3_vec_env
-from navzoo.callbacks import EpisodeMetricsCallback, RunCheckpointCallback, latest_checkpoint
+from navzoo.callbacks import EpisodeMetricsCallback, MilestoneEvalCallback, RunCheckpointCallback, latest_checkpoint
 from navzoo.zoo.episodes import cell_metrics, evaluate_cells
 
 __all__ = ["run_training", "run_dir_for", "main"]
@@ -100,6 +100,19 @@ def _load_or_build(cfg: DictConfig, venv, ckpt: Path | None, done_steps: int, ru
     return model, venv
 
 
+def _milestone_callback(cfg: DictConfig, run_dir: Path) -> MilestoneEvalCallback:
+    """Episode budget (``agent.total_episodes``) and milestone evaluations (``agent.evaluation``)."""
+    ev = cfg.agent.get("evaluation") or {}
+    env_kwargs = OmegaConf.to_container(cfg.env.kwargs, resolve=True)
+    if ev.get("level") is not None:
+        env_kwargs["level"] = int(ev.level)
+    total = cfg.agent.get("total_episodes")
+    return MilestoneEvalCallback(cfg.env.id, env_kwargs, list(ev.get("milestones", [])),
+                                 episodes=int(ev.get("episodes", 50)), seed_base=int(cfg.callbacks.eval_seed),
+                                 total_episodes=int(total) if total else None,
+                                 log_path=run_dir / "evaluations.json")
+
+
 def run_training(cfg: DictConfig) -> dict:
     """Train (or resume) the run described by ``cfg``; returns the final evaluation."""
     if cfg.agent.get("kind", "sb3") == "a3c":
@@ -114,7 +127,8 @@ def run_training(cfg: DictConfig) -> dict:
         shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)
         final_path.unlink(missing_ok=True)
     total = int(cfg.agent.total_timesteps)
-    if cfg.resume and (run_dir / "eval.json").exists() and latest_checkpoint(ckpt_dir)[1] >= total:
+    budget_met = latest_checkpoint(ckpt_dir)[1] >= total or (cfg.agent.get("total_episodes") and final_path.exists())
+    if cfg.resume and (run_dir / "eval.json").exists() and budget_met:
         print(f"run {run_dir} is complete; nothing to do (resume=false starts it over)")
         return json.loads((run_dir / "eval.json").read_text())
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -131,12 +145,15 @@ def run_training(cfg: DictConfig) -> dict:
 
     cb = cfg.callbacks
     checkpoints = RunCheckpointCallback(ckpt_dir, int(cb.checkpoint_freq), keep=int(cb.keep_checkpoints))
-    callbacks = CallbackList([
+    callbacks = [
         EpisodeMetricsCallback(window=int(cb.log_window)),
         checkpoints,
         EvalCallback(eval_env, n_eval_episodes=int(cb.n_eval_episodes), eval_freq=max(int(cb.eval_freq) // n_envs, 1),
                      log_path=str(run_dir / "eval"), deterministic=True, warn=False, verbose=0),
-    ])
+    ]
+    if cfg.agent.get("total_episodes") or cfg.agent.get("evaluation"):
+        callbacks.append(_milestone_callback(cfg, run_dir))
+    callbacks = CallbackList(callbacks)
     t0 = time.perf_counter()
     fresh = ckpt is None
     for k in range(stage, len(stages)):

@@ -1,0 +1,58 @@
+"""benchmarks/quad_table.py: milestone evaluations -> leaderboard files, the Table-2-shaped table, a plot."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+SCRIPT = Path(__file__).resolve().parent.parent / "benchmarks" / "quad_table.py"
+
+
+def load_script():
+    spec = importlib.util.spec_from_file_location("navzoo_benchmark_quad_table", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def fake_run(root: Path, name: str, seed: int, rates: list[float]) -> Path:
+    run = root / name / str(seed)
+    run.mkdir(parents=True)
+    (run / "config.yaml").write_text(f"name: {name}\nseed: {seed}\nenv:\n  id: QuadDepthAvoid-v0\n"
+                                     "agent:\n  evaluation:\n    level: 4\n")
+    evals = [{"milestone": 1000 * (i + 1), "at_episode": 1000 * (i + 1), "at_step": 10 * i, "success_rate": r,
+              "return": 0.0, "length": 10.0, "successes": [True] * int(r * 10) + [False] * (10 - int(r * 10))}
+             for i, r in enumerate(rates)]
+    (run / "evaluations.json").write_text(json.dumps(evals))
+    return run
+
+
+def test_table_files_and_leaderboard(tmp_path):
+    bench = load_script()
+    root = tmp_path / "runs"
+    runs = [fake_run(root, "quad_a3c", 0, [0.1, 0.2]), fake_run(root, "quad_a3c", 1, [0.3, 0.4]),
+            fake_run(root, "quad_gru_a3c_cl", 0, [0.5, 0.9])]
+    md = bench.main(["--runs", *map(str, runs), "--results", str(tmp_path / "results")])
+    lines = md.splitlines()
+    assert lines[0].startswith("| training episodes | quad_a3c (2 seeds) | quad_gru_a3c_cl (1 seed)")
+    assert lines[2].startswith("| 1000 | 0.20 [") and lines[3].startswith("| 2000 | 0.30 [")
+    assert "| 0.90 [" in lines[3]
+    data = json.loads((tmp_path / "results" / "quad_top_level" / "quad_a3c__seed1.json").read_text())
+    assert data["suite"] == "quad_top_level" and data["cells"]["after_2000"]["success_rate"] == 0.4
+    assert (tmp_path / "results" / "quad_top_level_curve.png").stat().st_size > 0
+
+    from navzoo.zoo.leaderboard import write_leaderboard
+
+    out = write_leaderboard(tmp_path / "results", tmp_path / "LEADERBOARD.md", reps=200)
+    text = out.read_text()
+    assert "## quad_top_level" in text and "| quad_gru_a3c_cl | 1 |" in text and "Failure rates" not in text
+
+
+def test_wilson_interval():
+    bench = load_script()
+    lo, hi = bench.wilson(5, 10)
+    assert lo == pytest.approx(0.2366, abs=1e-3) and hi == pytest.approx(0.7634, abs=1e-3)
+    assert bench.wilson(0, 10)[0] == 0.0
