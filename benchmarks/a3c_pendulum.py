@@ -21,14 +21,16 @@ from pathlib import Path
 DEFAULT_OUT = Path(__file__).resolve().parent / "results" / "a3c_pendulum.json"
 
 
-def run(episodes: int, workers: int, lr: float, n_steps: int, seed: int, recurrent: bool) -> dict:
+def run(episodes: int, workers: int, lr: float, n_steps: int, seed: int, recurrent: bool,
+        reward_scale: float) -> dict:
     import gymnasium as gym
 
     from navzoo.agents.a3c import GRUA3C
     from navzoo.agents.a3c.worker import evaluate_policy
 
     agent = GRUA3C("Pendulum-v1", n_workers=workers, learning_rate=lr, n_steps=n_steps, seed=seed,
-                   recurrent=recurrent, hidden_size=64, entropy_coef=0.0, init_log_std=0.0)
+                   recurrent=recurrent, hidden_size=64, entropy_coef=0.0, init_log_std=0.0,
+                   reward_scale=reward_scale)
     env = gym.make("Pendulum-v1")
     before = evaluate_policy(agent.model, env, 20, 1_000_000)
     t0 = time.perf_counter()
@@ -37,21 +39,22 @@ def run(episodes: int, workers: int, lr: float, n_steps: int, seed: int, recurre
     after = evaluate_policy(agent.model, env, 20, 1_000_000)
     return {"episodes": agent.num_episodes, "steps": agent.num_timesteps, "seconds": seconds,
             "return_before": before["return"], "return_after": after["return"], "workers": workers, "lr": lr,
-            "n_steps": n_steps, "seed": seed, "recurrent": recurrent}
+            "n_steps": n_steps, "seed": seed, "recurrent": recurrent, "reward_scale": reward_scale}
 
 
 def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--episodes", type=int, default=1500)
+    p.add_argument("--episodes", type=int, default=1000)
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--lr", type=float, default=1e-3)
     p.add_argument("--n-steps", type=int, default=5)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--dense", action="store_true", help="A3C (dense core) instead of the GRU")
+    p.add_argument("--reward-scale", type=float, default=0.1)
     p.add_argument("--target", type=float, default=-400.0)
     p.add_argument("--out", type=Path, default=DEFAULT_OUT)
     args = p.parse_args(argv)
-    result = run(args.episodes, args.workers, args.lr, args.n_steps, args.seed, not args.dense)
+    result = run(args.episodes, args.workers, args.lr, args.n_steps, args.seed, not args.dense, args.reward_scale)
     result["target"], result["reached"] = args.target, result["return_after"] >= args.target
     result["command"] = "python benchmarks/a3c_pendulum.py " + " ".join(argv or [])
     result["cpu_count"], result["load_average"] = os.cpu_count(), os.getloadavg()

@@ -111,6 +111,11 @@ def test_rollout_bootstraps_only_on_truncation(kwargs, terminated):
                                                local.initial_state(), HP)
     assert n == 3 and reward == 3.0 and done["terminated"] is terminated and done["truncated"] is not terminated
     assert losses[1] == pytest.approx(_value_loss(shared, env_factory, [1.0, 1.0, 1.0], terminated), rel=1e-5)
+    scaled = {**HP, "reward_scale": 0.5}
+    obs, _ = env.reset()
+    *_, losses = run_update(local, shared, RecordingOptimizer(shared.parameters()), env, obs, local.initial_state(),
+                            scaled)
+    assert losses[1] == pytest.approx(_value_loss(shared, env_factory, [0.5, 0.5, 0.5], terminated), rel=1e-5)
 
 
 def test_local_gradients_do_not_accumulate():
@@ -177,7 +182,10 @@ def test_save_load_round_trip_gives_identical_actions(tmp_path):
     b, hb = other.predict(obs)
     np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(a2, other.predict(obs, state=hb)[0])
-    assert other.model_kwargs == agent.model_kwargs and (tmp_path / "m.pt").stat().st_size < 5e6
+    assert other.model_kwargs == agent.model_kwargs
+    agent.save(tmp_path / "light.pt", include_optimizer=False)
+    np.testing.assert_array_equal(GRUA3C.load(tmp_path / "light.pt").predict(obs)[0], a)
+    assert (tmp_path / "light.pt").stat().st_size < (tmp_path / "m.pt").stat().st_size / 2
 
 
 def test_learns_counts_and_curriculum_promotes(tmp_path):
@@ -231,7 +239,8 @@ def test_ctrl_c_writes_a_checkpoint(tmp_path):
     assert payload["num_episodes"] > 0
 
 
-@pytest.mark.parametrize("kwargs", [{"n_workers": 0}, {"n_steps": 0}, {"gamma": 2.0}, {"max_grad_norm": 0.0}])
+@pytest.mark.parametrize("kwargs", [{"n_workers": 0}, {"n_steps": 0}, {"gamma": 2.0}, {"max_grad_norm": 0.0},
+                                    {"reward_scale": 0.0}])
 def test_bad_hyper_parameters_raise(kwargs):
     with pytest.raises(ValueError):
         GRUA3C(functools.partial(counting_env), **kwargs)
@@ -308,3 +317,11 @@ def test_sb3_milestone_callback_evaluates_and_stops_at_the_episode_budget(tmp_pa
     assert cb.evaluations[0]["length"] == 4.0 and cb.evaluations[0]["success_rate"] == 1.0
     resumed = MilestoneEvalCallback(counting_env, {}, milestones=[4, 8, 12], log_path=tmp_path / "evaluations.json")
     assert resumed.n_episodes == cb.evaluations[-1]["at_episode"] and resumed._pending() == [12]
+
+
+def test_policy_mean_stays_inside_the_action_box():
+    model = ActorCritic(spaces.Box(-1, 1, (3,), np.float32), spaces.Box(-1, 1, (2,), np.float32), recurrent=False)
+    with torch.no_grad():
+        model.mean.weight.fill_(100.0)
+        mean, *_ = model(None, torch.ones(4, 3), model.initial_state(4))
+    assert mean.abs().max() <= 1.0 and mean.abs().min() > 0.99

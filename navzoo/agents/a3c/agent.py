@@ -67,6 +67,7 @@ class GRUA3C:
 
     def __init__(self, env, n_workers: int = 2, n_steps: int = 5, gamma: float = 0.99, learning_rate: float = 1e-4,
                  entropy_coef: float = 0.01, value_coef: float = 0.5, max_grad_norm: float = 40.0,
+                 reward_scale: float = 1.0,
                  hidden_size: int = 256, recurrent: bool | None = None, init_log_std: float = -0.5,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
@@ -79,6 +80,8 @@ class GRUA3C:
             raise ValueError(f"gamma={gamma!r} must lie in [0, 1]")
         if max_grad_norm <= 0:
             raise ValueError(f"max_grad_norm={max_grad_norm!r} must be positive")
+        if not reward_scale > 0:
+            raise ValueError(f"reward_scale={reward_scale!r} must be positive")
         self.env_spec = _env_spec(env)
         probe = make_env(self.env_spec)
         self.observation_space, self.action_space = probe.observation_space, probe.action_space
@@ -86,7 +89,8 @@ class GRUA3C:
         self.model_kwargs = {"recurrent": self.recurrent_default if recurrent is None else bool(recurrent),
                              "hidden_size": int(hidden_size), "init_log_std": float(init_log_std)}
         self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
-                   "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm), "seed": int(seed)}
+                   "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
+                   "reward_scale": float(reward_scale), "seed": int(seed)}
         self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
         self.curriculum = curriculum
         self.level = level if curriculum is None else curriculum.level
@@ -296,13 +300,17 @@ class GRUA3C:
                 "n_workers": self.n_workers, "learning_rate": self.learning_rate, "eval_cfg": self.eval_cfg,
                 "checkpoint_every": self.checkpoint_every, "log_window": self.log_window}
 
-    def save(self, path: str | Path) -> Path:
-        """Weights, optimizer state, counters, curriculum and evaluations in one torch file."""
+    def save(self, path: str | Path, include_optimizer: bool = True) -> Path:
+        """Weights, optimizer state, counters, curriculum and evaluations in one torch file.
+
+        ``include_optimizer=False`` leaves out the Adam moments (a third of the size): enough
+        for ``predict`` and evaluation, and training from it restarts the moments.
+        """
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         payload = {
             "config": self._config(), "observation_space": self.observation_space, "action_space": self.action_space,
-            "model": self.model.state_dict(), "optimizer": self.optimizer.state_dict(),
+            "model": self.model.state_dict(), "optimizer": self.optimizer.state_dict() if include_optimizer else None,
             "num_timesteps": self.num_timesteps, "num_episodes": self.num_episodes, "sessions": self.sessions,
             "level": self.level, "curriculum": self.curriculum.state_dict() if self.curriculum else None,
             "curriculum_args": None if self.curriculum is None else {
@@ -318,7 +326,8 @@ class GRUA3C:
     def _restore(self, path: Path) -> None:
         payload = _read(path)
         self.model.load_state_dict(payload["model"])
-        self.optimizer.load_state_dict(payload["optimizer"])
+        if payload.get("optimizer") is not None:
+            self.optimizer.load_state_dict(payload["optimizer"])
         self.num_timesteps, self.num_episodes = payload["num_timesteps"], payload["num_episodes"]
         self.sessions, self.level, self.evaluations = payload["sessions"], payload["level"], payload["evaluations"]
         if self.curriculum is not None and payload["curriculum"] is not None:

@@ -3,7 +3,8 @@
 depth image -> 3 conv layers -> flatten; state vector -> dense; concatenated -> GRU
 (hidden 256; ``torch.nn.GRUCell`` implements the spec's z = s(W_z [h, x]),
 r = s(W_r [h, x]), h~ = tanh(W [r * h, x]), h = (1 - z) h + z h~) -> Gaussian actor
-(mean head, learned state-independent log-std) and critic (value head). The A3C ablation
+(mean = tanh of a linear head, so it stays inside the [-1, 1] action box where clipping
+would hide it from the gradient; learned state-independent log-std) and critic (value head). The A3C ablation
 replaces the GRU by a dense layer of the same width (its "hidden state" is unused).
 
 Any env with a Box observation (a vector, or an image in channels-first layout) or a Dict
@@ -125,4 +126,4 @@ class ActorCritic(nn.Module):
         else:
             out = self.core(x)
             h = hidden
-        return self.mean(out), self.log_std.expand(out.shape[0], -1), self.value(out).squeeze(1), h
+        return torch.tanh(self.mean(out)), self.log_std.expand(out.shape[0], -1), self.value(out).squeeze(1), h

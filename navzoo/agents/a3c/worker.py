@@ -7,7 +7,8 @@ truncation, 0 on termination), and the loss
 
     L = -sum log pi(a_t|s_t) A_t - entropy_coef sum H_t + value_coef sum (R_t - V(s_t))^2 / 2
 
-with A_t = R_t - V(s_t) detached. The local gradients, clipped to ``max_grad_norm``, are
+with A_t = R_t - V(s_t) detached and the rewards multiplied by ``reward_scale`` (the quad's
++-200 terms would otherwise make the critic's gradient swamp the policy's under clipping). The local gradients, clipped to ``max_grad_norm``, are
 handed to the shared parameters and the shared Adam steps them (hogwild: no lock).
 Local gradients are set to None after every update so they never accumulate. The GRU
 state is reset at episode starts and detached at every rollout boundary.
@@ -97,8 +98,9 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
         with torch.no_grad():
             image, vector = to_tensor(local.layout, obs, batched=False)
             last_value = float(local(image, vector, hidden)[2][0])
-    returns = torch.as_tensor(n_step_returns(rewards, bootstrap_value(terminated, last_value), hp["gamma"]),
-                              dtype=torch.float32)
+    scale = hp.get("reward_scale", 1.0)  # the critic learns scaled returns; reported rewards stay unscaled
+    returns = torch.as_tensor(n_step_returns([scale * r for r in rewards], bootstrap_value(terminated, last_value),
+                                             hp["gamma"]), dtype=torch.float32)
     values_t = torch.stack(values)
     advantages = returns - values_t
     policy_loss = -(torch.stack(log_probs) * advantages.detach()).sum()

@@ -8,9 +8,10 @@ model:
   n_steps: 5
   gamma: 0.99
   learning_rate: 0.0001
-  entropy_coef: 0.01
+  entropy_coef: 0.001     # with reward_scale 0.01: 0.01 let the entropy bonus outgrow the policy gradient
   value_coef: 0.5
   max_grad_norm: 40.0
+  reward_scale: 0.01      # the critic learns returns / 100 (rewards of +-200)
   hidden_size: 256
   init_log_std: -0.5
   checkpoint_every: 250   # episodes
