@@ -8,8 +8,9 @@ truncation, 0 on termination), and the loss
     L = -sum log pi(a_t|s_t) A_t - entropy_coef sum H_t + value_coef sum (R_t - V(s_t))^2 / 2
 
 with A_t = R_t - V(s_t) detached and the rewards multiplied by ``reward_scale`` (the quad's
-+-200 terms would otherwise make the critic's gradient swamp the policy's under clipping). The local gradients, clipped to ``max_grad_norm``, are
-handed to the shared parameters and the shared Adam steps them (hogwild: no lock).
++-200 terms would otherwise make the critic's gradient swamp the policy's under clipping).
+The local gradients, clipped to ``max_grad_norm``, are handed to the shared parameters
+and the shared Adam steps them (hogwild: no lock).
 Local gradients are set to None after every update so they never accumulate. The GRU
 state is reset at episode starts and detached at every rollout boundary.
 
