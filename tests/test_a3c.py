@@ -225,13 +225,12 @@ def test_a_failing_worker_stops_the_run_with_its_traceback():
 def test_ctrl_c_writes_a_checkpoint(tmp_path):
     code = ("import functools, sys; sys.path.insert(0, '.');"
             "from navzoo.agents.a3c import GRUA3C; from tests.a3c_helpers import counting_env;"
-            f"GRUA3C(functools.partial(counting_env), n_workers=1, hidden_size=8).learn("
+            f"GRUA3C(functools.partial(counting_env), n_workers=1, hidden_size=8, checkpoint_every=1).learn("
             f"total_episodes=10**7, log_dir={str(tmp_path)!r}, progress_bar=False)")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 60
-    while not (tmp_path / "tb").exists() and time.time() < deadline:
+    deadline = time.time() + 120
+    while not (tmp_path / "checkpoint.pt").exists() and time.time() < deadline:  # training has begun
         time.sleep(0.2)
-    time.sleep(3.0)  # let it train a little
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode != 0 and "KeyboardInterrupt" in err
@@ -325,3 +324,28 @@ def test_policy_mean_stays_inside_the_action_box():
         model.mean.weight.fill_(100.0)
         mean, *_ = model(None, torch.ones(4, 3), model.initial_state(4))
     assert mean.abs().max() <= 1.0 and mean.abs().min() > 0.99
+
+
+def test_sigterm_stops_the_workers_too(tmp_path):
+    code = ("import functools, sys; sys.path.insert(0, '.');"
+            "from navzoo.agents.a3c import GRUA3C; from tests.a3c_helpers import counting_env;"
+            f"GRUA3C(functools.partial(counting_env), n_workers=2, hidden_size=8, checkpoint_every=1).learn("
+            f"total_episodes=10**7, log_dir={str(tmp_path)!r}, progress_bar=False)")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while not (tmp_path / "checkpoint.pt").exists() and time.time() < deadline:  # training has begun
+        time.sleep(0.2)
+    children = subprocess.run(["pgrep", "-f", "-P", str(proc.pid), "spawn_main"], capture_output=True,
+                              text=True).stdout.split()
+    assert len(children) >= 2  # the two workers
+    proc.terminate()
+    proc.communicate(timeout=60)
+    assert torch.load(tmp_path / "checkpoint.pt", weights_only=False)["num_episodes"] > 0
+
+    def alive():
+        return [c for c in children if subprocess.run(["kill", "-0", c], capture_output=True).returncode == 0]
+
+    deadline = time.time() + 10
+    while alive() and time.time() < deadline:
+        time.sleep(0.2)
+    assert alive() == []

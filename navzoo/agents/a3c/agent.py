@@ -16,7 +16,7 @@ curriculum level, logs to TensorBoard (``rollout/ep_return``, ``rollout/success_
 ``curriculum/level``, ``time/SPS``, ``train/policy_loss``, ``train/value_loss``,
 ``train/entropy``, ``eval/success_rate``), shows a progress bar and writes checkpoints.
 A worker that raises stops the run with that worker's traceback (``WorkerError``) and no
-process left behind; Ctrl-C writes a checkpoint and stops; ``learn(resume=True)`` in the
+process left behind; Ctrl-C (or SIGTERM) writes a checkpoint and stops; ``learn(resume=True)`` in the
 same ``log_dir`` continues from the newest checkpoint.
 """
 
@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import json
 import queue as queue_mod
+import signal
+import threading
 import time
 from collections import deque
 from collections.abc import Callable
@@ -42,6 +44,10 @@ from navzoo.callbacks.curriculum import LevelCurriculum
 __all__ = ["GRUA3C", "A3C", "WorkerError"]
 
 CHECKPOINT_NAME = "checkpoint.pt"
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt(f"signal {signum}")
 
 
 class WorkerError(RuntimeError):
@@ -154,6 +160,9 @@ class GRUA3C:
         t0, steps0 = time.perf_counter(), self.num_timesteps
         last_ckpt = self.num_episodes
         interrupted = False
+        previous_term = signal.getsignal(signal.SIGTERM)
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGTERM, _raise_interrupt)  # `kill` shuts the workers down like Ctrl-C
         try:
             for p in procs + ([evaluator] if evaluator else []):
                 p.start()
@@ -212,6 +221,8 @@ class GRUA3C:
                     print(f"\ninterrupted: checkpoint written to {log_dir / CHECKPOINT_NAME}")
             if writer is not None:
                 writer.close()
+            if threading.current_thread() is threading.main_thread():
+                signal.signal(signal.SIGTERM, previous_term)
         return self
 
     def _finished(self, total_episodes, total_timesteps) -> bool:

@@ -16,11 +16,13 @@ state is reset at episode starts and detached at every rollout boundary.
 
 Messages to the trainer go through one queue: ``("episode", rank, stats)`` at every
 episode end, ``("eval", stats)`` from the evaluator and ``("error", name, traceback)``
-when a process raises (it then exits; the trainer stops the run).
+when a process raises (it then exits; the trainer stops the run). A worker whose trainer
+died without stopping it (e.g. SIGKILL) notices at its next rollout and exits.
 """
 
 from __future__ import annotations
 
+import multiprocessing as mp
 import signal
 import time
 import traceback
@@ -138,7 +140,10 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
         hidden = local.initial_state()
         ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(3), 0
         t0 = time.perf_counter()
+        parent = mp.parent_process()
         while not stop.is_set():
+            if parent is not None and not parent.is_alive():
+                return  # the trainer was killed: do not outlive it
             obs, hidden, done, n, reward, losses = run_update(local, shared, optimizer, env, obs, hidden, hp)
             with counters["steps"].get_lock():
                 counters["steps"].value += n
@@ -199,7 +204,10 @@ def evaluator_main(env_spec: dict, model_kwargs: dict, eval_cfg: dict, shared: A
             set_env_level(env, eval_cfg["level"])
         model = ActorCritic(env.observation_space, env.action_space, **model_kwargs)
         pending = sorted(int(m) for m in eval_cfg["milestones"] if int(m) > eval_cfg.get("done_until", 0))
+        parent = mp.parent_process()
         while pending:
+            if parent is not None and not parent.is_alive():
+                return
             episodes = counters["episodes"].value
             if episodes >= pending[0]:
                 milestone = pending.pop(0)
