@@ -93,7 +93,8 @@ def _value_loss(model, env_factory, rewards, terminated):
         values.append(float(v[2][0]))
         obs = env.step(np.zeros(1))[0]
         observations.append(obs)
-    last = 0.0 if terminated else float(model(None, torch.as_tensor(obs)[None], h)[2][0])
+    with torch.no_grad():
+        last = 0.0 if terminated else float(model(None, torch.as_tensor(obs)[None], h)[2][0])
     returns = n_step_returns(rewards, last, HP["gamma"])
     return 0.5 * float(((returns - np.array(values)) ** 2).sum())
 
