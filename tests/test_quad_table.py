@@ -34,10 +34,11 @@ def test_table_files_and_leaderboard(tmp_path):
     bench = load_script()
     root = tmp_path / "runs"
     runs = [fake_run(root, "quad_a3c", 0, [0.1, 0.2]), fake_run(root, "quad_a3c", 1, [0.3, 0.4]),
-            fake_run(root, "quad_gru_a3c_cl", 0, [0.5, 0.9])]
+            fake_run(root, "quad_gru_a3c_cl", 0, [0.5, 0.9, 0.7])]
     md = bench.main(["--runs", *map(str, runs), "--results", str(tmp_path / "results")])
     lines = md.splitlines()
     assert lines[0].startswith("| training episodes | quad_a3c (2 seeds) | quad_gru_a3c_cl (1 seed)")
+    assert lines[4].startswith("| 3000 | - | 0.70 [")
     assert lines[2].startswith("| 1000 | 0.20 [") and lines[3].startswith("| 2000 | 0.30 [")
     assert "| 0.90 [" in lines[3]
     data = json.loads((tmp_path / "results" / "quad_top_level" / "quad_a3c__seed1.json").read_text())
@@ -48,7 +49,10 @@ def test_table_files_and_leaderboard(tmp_path):
 
     out = write_leaderboard(tmp_path / "results", tmp_path / "LEADERBOARD.md", reps=200)
     text = out.read_text()
-    assert "## quad_top_level" in text and "| quad_gru_a3c_cl | 1 |" in text and "Failure rates" not in text
+    assert "## quad_top_level" in text and "Failure rates" not in text
+    assert "| agent | seeds | after_1000 | after_2000 | after_3000 | overall |" in text
+    a3c_row = next(line for line in text.splitlines() if line.startswith("| quad_a3c |"))
+    assert a3c_row.count("|") == 7 and "| - |" in a3c_row  # a run stopped before the last milestone
 
 
 def test_wilson_interval():

@@ -86,9 +86,14 @@ def _fmt(p: tuple) -> str:
     return f"{p[0]:.2f} [{p[1]:.2f}, {p[2]:.2f}]"
 
 
-def markdown_row(name: str, agg: dict) -> str:
-    """One leaderboard row: experiment, seeds, success per cell, overall."""
-    cells = " | ".join(_fmt(agg["success"][c]) for c in agg["cells"])
+def _all_cells(aggs: dict[str, dict]) -> list[str]:
+    """Every cell of a suite in order of first appearance (experiments may lack some, e.g. stopped runs)."""
+    return list(dict.fromkeys(c for agg in aggs.values() for c in agg["cells"]))
+
+
+def markdown_row(name: str, agg: dict, cells: list[str] | None = None) -> str:
+    """One leaderboard row: experiment, seeds, success per cell ("-" where it has none), overall."""
+    cells = " | ".join(_fmt(agg["success"][c]) if c in agg["success"] else "-" for c in (cells or agg["cells"]))
     return f"| {name} | {agg['seeds']} | {cells} | {_fmt(agg['success']['overall'])} |"
 
 
@@ -98,11 +103,11 @@ def _plot_bars(suite: str, aggs: dict[str, dict], path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    cells = next(iter(aggs.values()))["cells"]
+    cells = _all_cells(aggs)
     width = 0.8 / len(aggs)
     fig, ax = plt.subplots(figsize=(max(5.0, 1.5 * len(cells) + 2), 4))
     for k, (name, agg) in enumerate(aggs.items()):
-        pts = np.array([agg["success"][c] for c in cells])
+        pts = np.array([agg["success"].get(c, (np.nan, np.nan, np.nan)) for c in cells], dtype=float)
         xs = np.arange(len(cells)) + (k - (len(aggs) - 1) / 2) * width
         ax.bar(xs, pts[:, 0], width, yerr=[pts[:, 0] - pts[:, 1], pts[:, 2] - pts[:, 0]], capsize=3,
                label=f"{name} ({agg['seeds']} seed{'s' if agg['seeds'] > 1 else ''})")
@@ -163,20 +168,21 @@ def write_leaderboard(results_dir: str | Path = "benchmarks/results",
     for suite, experiments in sorted(suites.items()):
         aggs = {name: aggregate(runs, reps) for name, runs in sorted(experiments.items())}
         first = next(iter(aggs.values()))
+        every = _all_cells(aggs)
         lines += [f"## {suite}", "", f"{first['episodes']} episodes per cell and seed.", "",
-                  "| agent | seeds | " + " | ".join(first["cells"]) + " | overall |",
-                  "|---|---:|" + "---|" * (len(first["cells"]) + 1)]
-        lines += [markdown_row(name, agg) for name, agg in aggs.items()]
+                  "| agent | seeds | " + " | ".join(every) + " | overall |",
+                  "|---|---:|" + "---|" * (len(every) + 1)]
+        lines += [markdown_row(name, agg, every) for name, agg in aggs.items()]
         present = [k for k in _FAILURES if any(k in agg["rates"][c] for agg in aggs.values() for c in agg["cells"])]
         kinds = [k for k in present if k in ("collision_rate", "timeout_rate")
                  or any(agg["rates"][c].get(k, 0.0) > 0 for agg in aggs.values() for c in agg["cells"])]
         if kinds:
             label = " / ".join(k.removesuffix("_rate").replace("_", " ") for k in kinds)
             lines += ["", f"Failure rates per cell, {label} (mean over seeds):", "",
-                      "| agent | " + " | ".join(first["cells"]) + " |", "|---|" + "---|" * len(first["cells"])]
+                      "| agent | " + " | ".join(every) + " |", "|---|" + "---|" * len(every)]
             for name, agg in aggs.items():
                 cells = " | ".join(" / ".join(f"{agg['rates'][c].get(k, 0.0):.2f}" for k in kinds)
-                                   for c in agg["cells"])
+                                   if c in agg["rates"] else "-" for c in every)
                 lines.append(f"| {name} | {cells} |")
         notes = {name: runs[0]["note"] for name, runs in sorted(experiments.items()) if runs[0].get("note")}
         if notes:
