@@ -350,3 +350,17 @@ def test_sigterm_stops_the_workers_too(tmp_path):
     while alive() and time.time() < deadline:
         time.sleep(0.2)
     assert alive() == []
+
+
+@pytest.mark.slow
+def test_gru_a3c_learns_pendulum(tmp_path):
+    """benchmarks/a3c_pendulum.py defaults: 1,000 episodes, 2 workers (~1.5 min idle) reach a return of -400."""
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parent.parent / "benchmarks" / "a3c_pendulum.py"
+    spec = importlib.util.spec_from_file_location("navzoo_benchmark_a3c_pendulum", script)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    result = bench.main(["--out", str(tmp_path / "p.json")])
+    assert result["return_before"] < -900 and result["reached"], result
