@@ -223,15 +223,21 @@ def test_a_failing_worker_stops_the_run_with_its_traceback():
     assert mp.active_children() == []
 
 
-def test_ctrl_c_writes_a_checkpoint(tmp_path):
+def start_training(log_dir, n_workers: int) -> subprocess.Popen:
+    """A long CountingEnv training in a subprocess, returned once its first checkpoint exists."""
     code = ("import functools, sys; sys.path.insert(0, '.');"
             "from navzoo.agents.a3c import GRUA3C; from tests.a3c_helpers import counting_env;"
-            f"GRUA3C(functools.partial(counting_env), n_workers=1, hidden_size=8, checkpoint_every=1).learn("
-            f"total_episodes=10**7, log_dir={str(tmp_path)!r}, progress_bar=False)")
+            f"GRUA3C(functools.partial(counting_env), n_workers={n_workers}, hidden_size=8, checkpoint_every=1).learn("
+            f"total_episodes=10**7, log_dir={str(log_dir)!r}, progress_bar=False)")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
-    while not (tmp_path / "checkpoint.pt").exists() and time.time() < deadline:  # training has begun
+    while not (log_dir / "checkpoint.pt").exists() and time.time() < deadline:  # training has begun
         time.sleep(0.2)
+    return proc
+
+
+def test_ctrl_c_writes_a_checkpoint(tmp_path):
+    proc = start_training(tmp_path, n_workers=1)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode != 0 and "KeyboardInterrupt" in err
@@ -328,14 +334,7 @@ def test_policy_mean_stays_inside_the_action_box():
 
 
 def test_sigterm_stops_the_workers_too(tmp_path):
-    code = ("import functools, sys; sys.path.insert(0, '.');"
-            "from navzoo.agents.a3c import GRUA3C; from tests.a3c_helpers import counting_env;"
-            f"GRUA3C(functools.partial(counting_env), n_workers=2, hidden_size=8, checkpoint_every=1).learn("
-            f"total_episodes=10**7, log_dir={str(tmp_path)!r}, progress_bar=False)")
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while not (tmp_path / "checkpoint.pt").exists() and time.time() < deadline:  # training has begun
-        time.sleep(0.2)
+    proc = start_training(tmp_path, n_workers=2)
     children = subprocess.run(["pgrep", "-f", "-P", str(proc.pid), "spawn_main"], capture_output=True,
                               text=True).stdout.split()
     assert len(children) >= 2  # the two workers
@@ -355,12 +354,8 @@ def test_sigterm_stops_the_workers_too(tmp_path):
 @pytest.mark.slow
 def test_gru_a3c_learns_pendulum(tmp_path):
     """benchmarks/a3c_pendulum.py defaults: 1,000 episodes, 2 workers (~1.5 min idle) reach a return of -400."""
-    import importlib.util
-    from pathlib import Path
+    from .zoo_helpers import load_benchmark
 
-    script = Path(__file__).resolve().parent.parent / "benchmarks" / "a3c_pendulum.py"
-    spec = importlib.util.spec_from_file_location("navzoo_benchmark_a3c_pendulum", script)
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = load_benchmark("a3c_pendulum")
     result = bench.main(["--out", str(tmp_path / "p.json")])
     assert result["return_before"] < -900 and result["reached"], result

@@ -2,20 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parent.parent / "benchmarks" / "quad_table.py"
+from .zoo_helpers import load_benchmark
 
 
 def load_script():
-    spec = importlib.util.spec_from_file_location("navzoo_benchmark_quad_table", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("quad_table")
 
 
 def fake_run(root: Path, name: str, seed: int, rates: list[float]) -> Path:

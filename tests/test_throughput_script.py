@@ -2,20 +2,14 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-from pathlib import Path
 
-SCRIPT = Path(__file__).resolve().parent.parent / "benchmarks" / "throughput.py"
+from .zoo_helpers import load_benchmark
 
 
 def load_script():
-    """Import benchmarks/throughput.py as a module (benchmarks is not a package)."""
-    spec = importlib.util.spec_from_file_location("navzoo_benchmark_throughput", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("throughput")
 
 
 def is_positive_float(x) -> bool:

@@ -30,3 +30,14 @@ def navzoo(*args: str, check: bool = True, timeout: int = 300) -> subprocess.Com
     if check and out.returncode != 0:
         raise AssertionError(f"navzoo {' '.join(args)} failed ({out.returncode}):\n{out.stdout}\n{out.stderr}")
     return out
+
+
+def load_benchmark(name: str):
+    """Import ``benchmarks/<name>.py`` as a module (benchmarks is not a package)."""
+    import importlib.util
+
+    script = Path(__file__).resolve().parent.parent / "benchmarks" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"navzoo_benchmark_{name}", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

@@ -34,6 +34,7 @@ from torch.distributions import Normal
 
 from navzoo.agents.a3c.model import ActorCritic, to_tensor
 from navzoo.agents.a3c.returns import bootstrap_value, n_step_returns
+from navzoo.callbacks.milestones import play_episodes
 
 __all__ = ["make_env", "worker_main", "evaluator_main", "run_update", "set_env_level", "scale_action",
            "evaluate_policy"]
@@ -172,26 +173,24 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
         queue.put(("error", f"worker {rank}", traceback.format_exc()))
 
 
+class _MeanPolicy:
+    """An actor-critic behind SB3's ``predict`` call: the mean action, the GRU state carried."""
+
+    def __init__(self, model: ActorCritic, action_space):
+        self.model, self.action_space = model, action_space
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        hidden = self.model.initial_state() if state is None or (episode_start is not None and episode_start[0]) \
+            else state
+        with torch.no_grad():
+            image, vector = to_tensor(self.model.layout, observation, batched=False)
+            mean, _, _, hidden = self.model(image, vector, hidden)
+        return scale_action(self.action_space, mean[0]), hidden
+
+
 def evaluate_policy(model: ActorCritic, env, episodes: int, seed_base: int) -> dict:
     """Deterministic (mean action) episodes with fixed seeds: success rate, mean return and length."""
-    successes, returns, lengths = [], [], []
-    with torch.no_grad():
-        for i in range(episodes):
-            obs, _ = env.reset(seed=seed_base + i)
-            hidden = model.initial_state()
-            done, ret, n = False, 0.0, 0
-            while not done:
-                image, vector = to_tensor(model.layout, obs, batched=False)
-                mean, _, _, hidden = model(image, vector, hidden)
-                obs, reward, terminated, truncated, info = env.step(scale_action(env.action_space, mean[0]))
-                ret += float(reward)
-                n += 1
-                done = terminated or truncated
-            successes.append(bool(info.get("is_success", False)))
-            returns.append(ret)
-            lengths.append(n)
-    return {"success_rate": float(np.mean(successes)), "return": float(np.mean(returns)),
-            "length": float(np.mean(lengths)), "successes": successes}
+    return play_episodes(_MeanPolicy(model, env.action_space), env, episodes, seed_base)
 
 
 def evaluator_main(env_spec: dict, model_kwargs: dict, eval_cfg: dict, shared: ActorCritic, counters: dict,

@@ -14,7 +14,7 @@ from navzoo.core.angles import wrap_angle
 from navzoo.core.config import build_config
 from navzoo.envs.quad.camera import DepthCamera
 from navzoo.envs.quad.config import QuadConfig
-from navzoo.envs.quad.controller import CascadedController, quat_to_euler
+from navzoo.envs.quad.controller import CascadedController, quat_to_euler, quat_to_matrix
 from navzoo.envs.quad.levels import LEVELS, Course, generate_course
 from navzoo.envs.quad.reward import reward_terms
 from navzoo.envs.quad.vehicle import PHYSICS_DT, Quadrotor
@@ -319,10 +319,11 @@ class QuadDepthAvoidEnv(gym.Env):
         lo = (cfg.image_size - cfg.clearance_window) // 2
         d_min = float(clean[lo:lo + cfg.clearance_window, lo:lo + cfg.clearance_window].min())
         measured = self.camera.corrupt(clean, self.np_random) if cfg.depth_noise or cfg.depth_dropout else clean
+        to_body = np.array(quat_to_matrix(orn)).reshape(3, 3).T  # one rotation for the three body vectors
         state = np.concatenate([
-            Quadrotor.body_vector(orn, vel) / VELOCITY_SCALE,
-            Quadrotor.body_vector(orn, omega) / RATE_SCALE,
-            Quadrotor.body_vector(orn, self._accel) / ACCEL_SCALE,
+            to_body @ np.asarray(vel, dtype=np.float64) / VELOCITY_SCALE,
+            to_body @ np.asarray(omega, dtype=np.float64) / RATE_SCALE,
+            to_body @ np.asarray(self._accel, dtype=np.float64) / ACCEL_SCALE,
             orn,
             self._prev_action,
             [self._goal_distance / DISTANCE_SCALE, self._goal_bearing(pos, orn) / math.pi],
