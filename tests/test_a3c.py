@@ -236,11 +236,12 @@ def start_training(log_dir, n_workers: int) -> subprocess.Popen:
     return proc
 
 
-def test_ctrl_c_writes_a_checkpoint(tmp_path):
+def test_ctrl_c_writes_a_checkpoint_and_exits(tmp_path):
     proc = start_training(tmp_path, n_workers=1)
+    time.sleep(1.0)  # mid-training: TensorBoard writes and a checkpoint every episode
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode != 0 and "KeyboardInterrupt" in err
+    assert proc.returncode != 0 and f"KeyboardInterrupt: signal {int(signal.SIGINT)}" in err
     payload = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
     assert payload["num_episodes"] > 0
 
@@ -339,7 +340,8 @@ def test_sigterm_stops_the_workers_too(tmp_path):
                               text=True).stdout.split()
     assert len(children) >= 2  # the two workers
     proc.terminate()
-    proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=60)
+    assert f"KeyboardInterrupt: signal {int(signal.SIGTERM)}" in err
     assert torch.load(tmp_path / "checkpoint.pt", weights_only=False)["num_episodes"] > 0
 
     def alive():

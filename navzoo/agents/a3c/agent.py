@@ -46,8 +46,21 @@ __all__ = ["GRUA3C", "A3C", "WorkerError"]
 CHECKPOINT_NAME = "checkpoint.pt"
 
 
-def _raise_interrupt(signum, frame):
-    raise KeyboardInterrupt(f"signal {signum}")
+class _StopRequest:
+    """SIGINT/SIGTERM handler that only records the signal; the trainer loop polls it.
+
+    Raising KeyboardInterrupt from the handler could land inside TensorBoard's writer or a
+    queue while they hold a lock, and the shutdown would then hang; polling keeps every
+    stop at a known point of the loop. A second signal raises at once.
+    """
+
+    def __init__(self):
+        self.signum: int | None = None
+
+    def __call__(self, signum, frame):
+        if self.signum is not None:
+            raise KeyboardInterrupt(f"signal {signum} (second)")
+        self.signum = signum
 
 
 class WorkerError(RuntimeError):
@@ -160,9 +173,11 @@ class GRUA3C:
         t0, steps0 = time.perf_counter(), self.num_timesteps
         last_ckpt = self.num_episodes
         interrupted = False
-        previous_term = signal.getsignal(signal.SIGTERM)
-        if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGTERM, _raise_interrupt)  # `kill` shuts the workers down like Ctrl-C
+        request = _StopRequest()
+        in_main = threading.current_thread() is threading.main_thread()
+        previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)} if in_main else {}
+        for sig in previous:  # Ctrl-C and `kill` both stop the workers and write a checkpoint
+            signal.signal(sig, request)
         try:
             for p in procs + ([evaluator] if evaluator else []):
                 p.start()
@@ -170,6 +185,11 @@ class GRUA3C:
                 try:
                     msg = messages.get(timeout=0.5)
                 except queue_mod.Empty:
+                    msg = None
+                if request.signum is not None:
+                    interrupted = True
+                    break
+                if msg is None:
                     self._check_alive(procs + ([evaluator] if evaluator else []))
                     continue
                 kind = msg[0]
@@ -205,7 +225,9 @@ class GRUA3C:
                     break
             stop.set()
             counters["final"].value = 1
-            self._drain_evaluator(evaluator, messages, writer, log_dir)
+            if not interrupted:
+                self._drain_evaluator(evaluator, messages, writer, log_dir, request)
+                interrupted = request.signum is not None
         except KeyboardInterrupt:
             interrupted = True
             raise
@@ -221,8 +243,10 @@ class GRUA3C:
                     print(f"\ninterrupted: checkpoint written to {log_dir / CHECKPOINT_NAME}")
             if writer is not None:
                 writer.close()
-            if threading.current_thread() is threading.main_thread():
-                signal.signal(signal.SIGTERM, previous_term)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+        if interrupted:
+            raise KeyboardInterrupt(f"signal {request.signum}")
         return self
 
     def _finished(self, total_episodes, total_timesteps) -> bool:
@@ -249,9 +273,9 @@ class GRUA3C:
                 p.kill()
                 p.join()
 
-    def _drain_evaluator(self, evaluator, messages, writer, log_dir) -> None:
+    def _drain_evaluator(self, evaluator, messages, writer, log_dir, request: _StopRequest) -> None:
         """After training: let the evaluator finish the milestones already reached."""
-        while evaluator is not None and evaluator.is_alive():
+        while evaluator is not None and evaluator.is_alive() and request.signum is None:
             try:
                 msg = messages.get(timeout=0.5)
             except queue_mod.Empty:
