@@ -361,3 +361,21 @@ def test_gru_a3c_learns_pendulum(tmp_path):
     bench = load_benchmark("a3c_pendulum")
     result = bench.main(["--out", str(tmp_path / "p.json")])
     assert result["return_before"] < -900 and result["reached"], result
+
+
+def test_sb3_milestone_evaluation_normalises_observations_like_training(tmp_path):
+    from stable_baselines3 import A2C
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from navzoo.callbacks.milestones import MilestoneEvalCallback
+
+    venv = VecNormalize(make_vec_env(functools.partial(counting_env), n_envs=2), norm_obs=True, norm_reward=True)
+    cb = MilestoneEvalCallback(counting_env, {}, milestones=[4], episodes=1)
+    model = A2C("MlpPolicy", venv, n_steps=5, seed=0).learn(200, callback=cb)
+    seen = []
+    predict = model.predict
+    model.predict = lambda obs, **kw: (seen.append(np.array(obs)), predict(obs, **kw))[1]
+    cb._evaluate(99)
+    expected = venv.normalize_obs(np.zeros(1, dtype=np.float32))  # the reset observation, normalised
+    assert abs(float(expected[0])) > 0.1 and np.allclose(seen[0], expected)

@@ -7,7 +7,8 @@ counts finished training episodes over all envs; when the count passes a milesto
 plays ``episodes`` deterministic episodes of the current model on a separate env
 (``env_id`` with ``env_kwargs``, e.g. ``level=4``; ``env_id`` may also be an env
 factory) reset with seeds ``seed_base + i`` (recurrent policies get their state and
-episode starts), appends the result to
+episode starts; a model trained under ``VecNormalize`` with ``norm_obs`` sees its
+observations normalised with the training statistics), appends the result to
 ``evaluations`` (same fields as the A3C evaluator's) and to ``log_path`` as JSON, and
 stops training at ``total_episodes``. A resumed run continues counting from the last
 recorded milestone.
@@ -25,15 +26,19 @@ from stable_baselines3.common.callbacks import BaseCallback
 __all__ = ["MilestoneEvalCallback", "play_episodes"]
 
 
-def play_episodes(model, env, episodes: int, seed_base: int) -> dict:
-    """Deterministic episodes of an SB3 model (recurrent or not) with fixed reset seeds."""
+def play_episodes(model, env, episodes: int, seed_base: int, normalize=None) -> dict:
+    """Deterministic episodes of an SB3 model (recurrent or not) with fixed reset seeds.
+
+    ``normalize(obs)``, if given, maps each observation before the model sees it.
+    """
     successes, returns, lengths = [], [], []
     for i in range(episodes):
         obs, _ = env.reset(seed=seed_base + i)
         state, start = None, np.ones((1,), dtype=bool)
         done, ret, n = False, 0.0, 0
         while not done:
-            action, state = model.predict(obs, state=state, episode_start=start, deterministic=True)
+            seen = obs if normalize is None else normalize(obs)
+            action, state = model.predict(seen, state=state, episode_start=start, deterministic=True)
             start = np.zeros((1,), dtype=bool)
             obs, reward, terminated, truncated, info = env.step(action)
             ret += float(reward)
@@ -86,7 +91,9 @@ class MilestoneEvalCallback(BaseCallback):
 
             self._env = self.env_id(**self.env_kwargs) if callable(self.env_id) else gym.make(self.env_id,
                                                                                               **self.env_kwargs)
-        result = play_episodes(self.model, self._env, self.episodes, self.seed_base)
+        vec_normalize = self.model.get_vec_normalize_env()
+        normalize = vec_normalize.normalize_obs if vec_normalize is not None and vec_normalize.norm_obs else None
+        result = play_episodes(self.model, self._env, self.episodes, self.seed_base, normalize=normalize)
         self.evaluations.append({"milestone": milestone, "at_episode": self.n_episodes,
                                  "at_step": int(self.num_timesteps), **result})
         self.logger.record("eval/milestone_success_rate", result["success_rate"])
