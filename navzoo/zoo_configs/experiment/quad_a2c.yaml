@@ -14,7 +14,7 @@ agent:
   total_episodes: 5000
   model:
     policy: MultiInputPolicy
-    ent_coef: 0.01
+    ent_coef: 0.001         # as GRU-A3C; 0.01 on normalised rewards drove the std to 3.6 (actions are clipped to [-1, 1]) in 600 episodes
   evaluation:
     level: 4
     episodes: 50
