@@ -187,7 +187,6 @@ class GRUA3C:
                 except queue_mod.Empty:
                     msg = None
                 if request.signum is not None:
-                    interrupted = True
                     break
                 if msg is None:
                     self._check_alive(procs + ([evaluator] if evaluator else []))
@@ -225,13 +224,13 @@ class GRUA3C:
                     break
             stop.set()
             counters["final"].value = 1
-            if not interrupted:
+            if request.signum is None:
                 self._drain_evaluator(evaluator, messages, writer, log_dir, request)
-                interrupted = request.signum is not None
         except KeyboardInterrupt:
             interrupted = True
             raise
         finally:
+            interrupted = interrupted or request.signum is not None
             stop.set()
             counters["final"].value = 1
             self.num_timesteps = counters["steps"].value

@@ -3,7 +3,7 @@ id: QuadDepthAvoid-v0
 n_envs: 2                 # SB3 baselines only; A3C runs one env per worker
 kwargs:
   level: 4
-vec_normalize: false
-normalize_kwargs:
-  norm_obs: true
+vec_normalize: true       # SB3 baselines: rewards only (+-200 terms), like A3C's reward_scale;
+normalize_kwargs:         # the state is already normalised and the depth image stays uint8
+  norm_obs: false
   norm_reward: true

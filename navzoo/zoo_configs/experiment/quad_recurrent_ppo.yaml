@@ -4,11 +4,6 @@ name: quad_recurrent_ppo
 defaults:
   - override /env: quad
   - override /agent: recurrent_ppo
-env:
-  vec_normalize: true    # rewards only (+-200 terms), like A3C's reward_scale; the state is already normalised
-  normalize_kwargs:
-    norm_obs: false
-    norm_reward: true
 agent:
   total_timesteps: 10000000   # a cap; the episode budget below ends the run
   total_episodes: 5000
