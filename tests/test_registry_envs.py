@@ -55,7 +55,7 @@ def batch_size(obs) -> int:
 
 
 def test_registered_ids_cover_design():
-    assert {"DynamicObstacleNav-v0", "QuadDepthAvoid-v0"} <= set(NAVZOO_IDS)
+    assert {"DynamicObstacleNav-v0", "QuadDepthAvoid-v0", "GravityFromImage-v0"} <= set(NAVZOO_IDS)
 
 
 def test_register_is_idempotent():
@@ -115,7 +115,8 @@ def test_pickle_round_trip_continues_identically(env_id):
     for _ in range(10):
         env.step(env.action_space.sample())
     clone = pickle.loads(pickle.dumps(env))
-    action = np.array([0.3, -0.2], dtype=np.float32)
+    env.action_space.seed(0)
+    action = env.action_space.sample()
     assert_same(env.step(action)[:4], clone.step(action)[:4])
 
 

@@ -15,6 +15,7 @@ _ENVS = [
         "navzoo.envs.nav2d.vector_env:DynamicObstacleNavVectorEnv",
     ),
     ("QuadDepthAvoid-v0", "navzoo.envs.quad.env:QuadDepthAvoidEnv", None),
+    ("GravityFromImage-v0", "navzoo.envs.gravity.env:GravityFromImageEnv", None),
 ]
 
 NAVZOO_IDS = tuple(e[0] for e in _ENVS)

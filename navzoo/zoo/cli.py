@@ -1,4 +1,4 @@
-"""The ``navzoo`` command: ``navzoo {train,evaluate,leaderboard,demo} [...]``.
+"""The ``navzoo`` command: ``navzoo {train,evaluate,leaderboard,demo,dataset} [...]``.
 
 ``train`` is a hydra app (its arguments are hydra overrides, ``-m`` for sweeps); the others
 take ordinary options (``navzoo evaluate --help``).
@@ -16,6 +16,7 @@ _COMMANDS = {
     "evaluate": "navzoo.zoo.evaluate",
     "leaderboard": "navzoo.zoo.leaderboard",
     "demo": "navzoo.zoo.demo",
+    "dataset": "navzoo.zoo.dataset",
 }
 _HYDRA_APPS = {"train"}
 

@@ -1,0 +1,6 @@
+"""GravityFromImage-v0: camera frames with gravity labels, and flight sensor streams (spec/attitude.md)."""
+
+from navzoo.envs.gravity.config import GravityConfig
+from navzoo.envs.gravity.env import GravityFromImageEnv
+
+__all__ = ["GravityFromImageEnv", "GravityConfig"]
