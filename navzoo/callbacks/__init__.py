@@ -1,10 +1,11 @@
-"""SB3 callbacks: episode metrics and SPS, checkpoint pruning, level curriculum, milestone evaluation."""
+"""SB3 callbacks: episode metrics and SPS, checkpoint pruning, level curriculum, milestone evaluation,
+attitude-estimate error."""
 
+from navzoo.callbacks.attitude import AttitudeMAECallback
 from navzoo.callbacks.checkpoint import RunCheckpointCallback, latest_checkpoint
 from navzoo.callbacks.curriculum import CurriculumCallback, LevelCurriculum
 from navzoo.callbacks.metrics import EpisodeMetricsCallback
 from navzoo.callbacks.milestones import MilestoneEvalCallback
 
-__all__ = ["CurriculumCallback", "EpisodeMetricsCallback", "LevelCurriculum", "MilestoneEvalCallback",
-           "RunCheckpointCallback",
-           "latest_checkpoint"]
+__all__ = ["AttitudeMAECallback", "CurriculumCallback", "EpisodeMetricsCallback", "LevelCurriculum",
+           "MilestoneEvalCallback", "RunCheckpointCallback", "latest_checkpoint"]

@@ -1,5 +1,5 @@
 """Gymnasium wrappers: risk perception (collision probability), path selection (passability),
-same-step autoreset; and applying wrapper specs from configs.
+attitude estimate (EKF fusion), same-step autoreset; and applying wrapper specs from configs.
 
 A wrapper spec is a mapping ``{"_target_": "navzoo.wrappers.CollisionProbability", **kwargs}``
 (the form of ``zoo_configs/wrappers/*.yaml``). ``apply_wrappers`` wraps a single env with
@@ -12,11 +12,12 @@ from __future__ import annotations
 import importlib
 from collections.abc import Mapping, Sequence
 
+from navzoo.wrappers.attitude import AttitudeEstimate
 from navzoo.wrappers.autoreset import SameStepAutoreset
 from navzoo.wrappers.passability import Passability, PassabilityVector
 from navzoo.wrappers.risk import CollisionProbability, CollisionProbabilityVector
 
-__all__ = ["CollisionProbability", "CollisionProbabilityVector", "Passability", "PassabilityVector",
+__all__ = ["AttitudeEstimate", "CollisionProbability", "CollisionProbabilityVector", "Passability", "PassabilityVector",
            "SameStepAutoreset", "apply_wrappers", "apply_vector_wrappers"]
 
 

@@ -10,6 +10,10 @@ are the bootstrap strata). A second table gives collision and time-out rates (me
 Plots (``<results>/<suite>_success.png``): success rate vs obstacle count, one line per
 agent with its interval, one panel per obstacle speed (cells named ``<speed>_n<count>``);
 other suites (e.g. ``quad_levels``) get grouped bars per cell with the intervals.
+
+Tables that are not success rates (the attitude estimators' MAE tables) are written by
+their benchmark scripts as ``<results>/<name>.md`` starting with ``<!-- leaderboard -->``;
+the leaderboard appends each of them after the suites, unchanged.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ import numpy as np
 __all__ = ["load_results", "aggregate", "write_leaderboard", "main"]
 
 _CELL = re.compile(r"^(?P<speed>[a-z]+)_n(?P<n>\d+)$")
+TABLE_MARK = "<!-- leaderboard -->"  # first line of a results/*.md table the leaderboard includes as it is
 _FAILURES = ("collision_rate", "out_of_bounds_rate", "flipped_rate", "timeout_rate")
 
 
@@ -158,7 +163,7 @@ def write_leaderboard(results_dir: str | Path = "benchmarks/results",
     """Write the Markdown leaderboard and one plot per suite; returns the Markdown path."""
     results_dir, out = Path(results_dir), Path(out)
     suites = load_results(results_dir)
-    if not suites:
+    if not suites and not any(p.read_text().startswith(TABLE_MARK) for p in results_dir.glob("*.md")):
         raise ValueError(f"no result files under {results_dir}/<suite>/*.json; run navzoo evaluate first")
     lines = ["# navzoo leaderboard", "",
              "Built by `navzoo leaderboard` from `benchmarks/results/<suite>/*.json`. Success rate per cell with a "
@@ -191,6 +196,10 @@ def write_leaderboard(results_dir: str | Path = "benchmarks/results",
         rel = plot.relative_to(out.parent) if plot.is_relative_to(out.parent) else plot
         lines += ["", f"![{suite} success rate]({rel.as_posix()})"]
         lines.append("")
+    for table in sorted(results_dir.glob("*.md")):  # estimator tables written by benchmarks/ scripts
+        text = table.read_text()
+        if text.startswith(TABLE_MARK):
+            lines += [text[len(TABLE_MARK):].strip(), ""]
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines))
     return out

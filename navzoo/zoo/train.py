@@ -115,11 +115,17 @@ def _milestone_callback(cfg: DictConfig, run_dir: Path) -> MilestoneEvalCallback
 
 def run_training(cfg: DictConfig) -> dict:
     """Train (or resume) the run described by ``cfg``; returns the final evaluation."""
-    if cfg.agent.get("kind", "sb3") == "a3c":
+    kind = cfg.agent.get("kind", "sb3")
+    if kind == "a3c":
         from navzoo.zoo.train_a3c import run_a3c_training
 
         torch.set_num_threads(int(cfg.torch_threads))
         return run_a3c_training(cfg)
+    if kind == "gravity_cnn":
+        from navzoo.zoo.train_gravity import run_gravity_training
+
+        torch.set_num_threads(int(cfg.torch_threads))
+        return run_gravity_training(cfg)
     run_dir = run_dir_for(cfg)
     ckpt_dir = run_dir / "checkpoints"
     final_path = run_dir / "final_model.zip"
@@ -196,8 +202,11 @@ def run_training(cfg: DictConfig) -> dict:
 
 @hydra.main(version_base="1.3", config_path="pkg://navzoo.zoo_configs", config_name="train")
 def main(cfg: DictConfig) -> float:
-    """Hydra entry point; returns the final success rate (for sweepers)."""
-    return float(run_training(cfg)["success_rate"])
+    """Hydra entry point; returns the final success rate, or minus the MAE for the gravity CNN (for sweepers)."""
+    result = run_training(cfg)
+    if "success_rate" not in result:  # supervised runs (gravity CNN): minus the test roll + pitch MAE
+        return -float(result["test"]["mae_roll"] + result["test"]["mae_pitch"])
+    return float(result["success_rate"])
 
 
 if __name__ == "__main__":

@@ -1,0 +1,217 @@
+"""``navzoo train experiment=gravity_mle`` (or ``gravity_regression``): the gravity CNN.
+
+Agent configs with ``kind: gravity_cnn`` land here (spec/attitude.md, "Network (MLE)").
+The datasets come from GravityFromImage-v0's static mode (``navzoo dataset gravity``) and
+are written on first use under ``data_root`` with the split seeds of the config (train 0,
+validation 1, test 2: disjoint towns and poses). Training: Adam, the head's loss (NLL of
+the label under N(mu, L L^T), or MSE), the spec's augmentation on the fly, TensorBoard
+scalars per epoch, a checkpoint per epoch (rerunning resumes).
+
+After training, on the **validation** split only:
+- the residual variance (the fixed R of the regression head in the EKF), and for the MLE
+  head the covariance scale the EKF uses (``R = cov_scale * cov``) is calibrated so the mean
+  normalised innovation squared of the residuals matches its dof (tangent plane, 2);
+- the rejection threshold on ``sqrt(S00 S11 S22)`` is the paper's 1e-4 unless
+  ``rejection.keep`` is set, in which case it is the validation quantile keeping that
+  fraction (the paper's threshold belongs to its VGG network's covariance scale).
+The test split is touched once, for ``eval.json``: MAE roll / pitch (deg) of every
+prediction, of the kept ones and the kept fraction, and the "statistics" baseline (the
+mean training label, spec: 15.3 / 14.8 deg).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+
+__all__ = ["run_gravity_training", "ensure_split", "attitude_mae", "residual_variance"]
+
+
+def ensure_split(cfg: DictConfig, split: str) -> dict[str, np.ndarray]:
+    """The dataset split ``split`` of the run config, rendered first if it is not on disk."""
+    from navzoo.envs.gravity.dataset import load_dataset, write_dataset
+
+    data = cfg.agent.data
+    env_kwargs = OmegaConf.to_container(cfg.env.kwargs, resolve=True)
+    size = int(env_kwargs.get("image_size", 64))
+    folder = Path(data.root) / f"{size}px" / split
+    n, seed = int(data.sizes[split]), int(data.seeds[split])
+    meta = folder / "meta.json"
+    if meta.exists():
+        info = json.loads(meta.read_text())
+        if info["count"] != n or info["seed"] != seed:
+            raise ValueError(f"{folder} holds {info['count']} frames of seed {info['seed']}, the config asks for "
+                             f"{n} of seed {seed}; remove the folder or change agent.data.root")
+    else:
+        write_dataset(str(folder), n, seed, **env_kwargs)
+    return load_dataset(str(folder))
+
+
+def attitude_mae(g_pred: np.ndarray, g_true: np.ndarray) -> tuple[float | None, float | None]:
+    """Mean absolute roll and pitch errors (deg) of predicted vs true body-frame down vectors (None if empty)."""
+    from navzoo.core.rotations import attitude_error_deg, attitude_from_gravity
+
+    if len(g_pred) == 0:
+        return None, None
+    er, ep = attitude_error_deg(*attitude_from_gravity(g_pred), *attitude_from_gravity(g_true))
+    return float(np.mean(er)), float(np.mean(ep))
+
+
+def residual_variance(g_pred: np.ndarray, g_true: np.ndarray) -> float:
+    """Per-axis variance (rad^2) of the tangent-plane residual: mean squared angle / 2 (2 dof)."""
+    cos = np.clip(np.sum(g_pred * g_true, axis=1), -1.0, 1.0)
+    return float(np.mean(np.arccos(cos) ** 2) / 2.0)
+
+
+def _augmented_batch(images, labels, rng, aug: dict):
+    from navzoo.estimators.attitude.augment import random_augment, to_tensor
+
+    if not aug.get("enabled", True):
+        return to_tensor(images), torch.as_tensor(labels, dtype=torch.float32)
+    out_i, out_l = [], []
+    for img, lab in zip(images, labels):
+        i, lab2 = random_augment(img, lab, rng, flip_p=float(aug["flip_p"]), max_roll_deg=float(aug["max_roll_deg"]),
+                                 max_pitch_deg=float(aug["max_pitch_deg"]), fov_deg=float(aug["fov_deg"]))
+        out_i.append(i)
+        out_l.append(lab2)
+    return to_tensor(np.stack(out_i)), torch.as_tensor(np.stack(out_l), dtype=torch.float32)
+
+
+def _evaluate(model, data: dict, threshold: float | None) -> dict:
+    from navzoo.estimators.attitude.gravity_net import predict, rejection_score_cov
+
+    g, cov = predict(model, data["images"])
+    roll, pitch = attitude_mae(g, data["gravity"])
+    out = {"mae_roll": roll, "mae_pitch": pitch, "n": int(len(g))}
+    if cov is not None and threshold is not None:
+        keep = rejection_score_cov(cov) <= threshold
+        kr, kp = attitude_mae(g[keep], data["gravity"][keep])
+        out.update({"mae_roll_rejected": kr, "mae_pitch_rejected": kp, "kept_fraction": float(keep.mean())})
+    return out
+
+
+def run_gravity_training(cfg: DictConfig) -> dict:
+    """Train (or resume) a gravity-CNN run; returns the test evaluation written to ``eval.json``."""
+    from torch.utils.tensorboard import SummaryWriter
+
+    from navzoo.estimators.attitude.gravity_net import (
+        GravityNet,
+        calibrate_covariance_scale,
+        load_checkpoint,
+        predict,
+        rejection_score_cov,
+        save_checkpoint,
+    )
+    from navzoo.zoo.train import run_dir_for
+
+    agent = cfg.agent
+    run_dir = run_dir_for(cfg)
+    final_path, ckpt_path = run_dir / "final_model.pt", run_dir / "checkpoint.pt"
+    if cfg.resume and (run_dir / "eval.json").exists() and final_path.exists():
+        print(f"run {run_dir} is complete; nothing to do (resume=false starts it over)")
+        return json.loads((run_dir / "eval.json").read_text())
+    if not cfg.resume:
+        for p in (final_path, ckpt_path, run_dir / "eval.json"):
+            p.unlink(missing_ok=True)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+    seed = int(cfg.seed)
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    train, val = ensure_split(cfg, "train"), ensure_split(cfg, "val")
+    size = train["images"].shape[1]
+    model_kwargs = OmegaConf.to_container(agent.model, resolve=True)
+    model = GravityNet(image_size=size, **model_kwargs)
+    opt = torch.optim.Adam(model.parameters(), lr=float(agent.learning_rate), weight_decay=float(agent.weight_decay))
+    epochs, batch = int(agent.epochs), int(agent.batch_size)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=epochs)
+    start = 0
+    if ckpt_path.exists() and cfg.resume:
+        state = torch.load(ckpt_path, map_location="cpu", weights_only=False)
+        model.load_state_dict(state["model"])
+        opt.load_state_dict(state["opt"])
+        sched.load_state_dict(state["sched"])
+        rng.bit_generator.state = state["rng"]
+        torch.set_rng_state(state["torch_rng"])
+        start = int(state["epoch"])
+        print(f"resuming {run_dir} at epoch {start}")
+    aug = OmegaConf.to_container(agent.augmentation, resolve=True)
+    writer = SummaryWriter(str(run_dir / "tb"))
+    t0 = time.perf_counter()
+    n = len(train["images"])
+    for epoch in range(start, epochs):
+        model.train()
+        order = rng.permutation(n)
+        losses = []
+        bar = tqdm(range(0, n, batch), desc=f"{cfg.name} epoch {epoch + 1}/{epochs}", unit="batch",
+                   disable=not bool(cfg.callbacks.progress_bar), leave=False)
+        for i in bar:
+            idx = order[i:i + batch]
+            x, y = _augmented_batch(train["images"][idx], train["gravity"][idx], rng, aug)
+            loss = model.loss(x, y)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(model.parameters(), float(agent.max_grad_norm))
+            opt.step()
+            losses.append(loss.item())
+        sched.step()
+        model.eval()
+        with torch.no_grad():
+            from navzoo.estimators.attitude.augment import to_tensor
+
+            val_loss = float(model.loss(to_tensor(val["images"]), torch.as_tensor(val["gravity"])))
+        v = _evaluate(model, val, None)
+        step = epoch + 1
+        writer.add_scalar("train/loss", float(np.mean(losses)), step)
+        writer.add_scalar("val/loss", val_loss, step)
+        writer.add_scalar("val/mae_roll_deg", v["mae_roll"], step)
+        writer.add_scalar("val/mae_pitch_deg", v["mae_pitch"], step)
+        writer.add_scalar("train/lr", opt.param_groups[0]["lr"], step)
+        writer.flush()
+        print(f"{cfg.name} epoch {step}/{epochs}: train loss {np.mean(losses):.4f}, val loss {val_loss:.4f}, "
+              f"val MAE roll {v['mae_roll']:.2f} pitch {v['mae_pitch']:.2f} deg "
+              f"({time.perf_counter() - t0:.0f} s)", flush=True)
+        torch.save({"model": model.state_dict(), "opt": opt.state_dict(), "sched": sched.state_dict(),
+                    "rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "epoch": step}, ckpt_path)
+    writer.close()
+    train_seconds = time.perf_counter() - t0
+
+    # calibration on the validation split (never the test split)
+    model.eval()
+    extra = {"fov_deg": float(aug["fov_deg"]), "image_size": int(size), "experiment": str(cfg.name)}
+    threshold = None
+    g_val, cov_val = predict(model, val["images"])
+    extra["residual_var"] = residual_variance(g_val, val["gravity"])  # the regression head's fixed EKF R
+    if model.head == "mle":
+        extra["cov_scale"] = float(calibrate_covariance_scale(g_val, cov_val, val["gravity"]))
+        keep = agent.rejection.get("keep")
+        if keep is None:
+            threshold = float(agent.rejection.threshold)
+        else:
+            threshold = float(np.quantile(rejection_score_cov(cov_val), float(keep)))
+        extra["reject_threshold"] = threshold
+    save_checkpoint(final_path, model, extra)
+    model, extra = load_checkpoint(final_path)
+
+    test = ensure_split(cfg, "test")
+    result = {"experiment": str(cfg.name), "env_id": str(cfg.env.id), "seed": seed, "head": model.head,
+              "train_frames": int(n), "val_frames": int(len(val["images"])), "test_frames": int(len(test["images"])),
+              "dataset_seeds": OmegaConf.to_container(agent.data.seeds), "epochs": epochs,
+              "train_seconds_this_session": train_seconds, "parameters": model.num_parameters(), **extra}
+    result["test"] = _evaluate(model, test, threshold)
+    mean_label = train["gravity"].mean(axis=0)
+    result["test"]["statistics_mae_roll"], result["test"]["statistics_mae_pitch"] = attitude_mae(
+        np.broadcast_to(mean_label / np.linalg.norm(mean_label), test["gravity"].shape), test["gravity"])
+    (run_dir / "eval.json").write_text(json.dumps(result, indent=1))
+    t = result["test"]
+    rejected = (f"; with rejection {t['mae_roll_rejected']} / {t['mae_pitch_rejected']} keeping "
+                f"{t['kept_fraction']:.2f}") if "kept_fraction" in t else ""
+    print(f"{cfg.name} seed {seed}: test MAE roll {t['mae_roll']:.2f} pitch {t['mae_pitch']:.2f} deg{rejected} "
+          f"-> {run_dir}")
+    return result
