@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env
 from scipy.spatial.transform import Rotation
 
 import navzoo  # noqa: F401
-from navzoo.core.rotations import attitude_from_gravity, gravity_from_attitude
+from navzoo.core.rotations import attitude_from_gravity, euler_to_matrix, gravity_from_attitude
 from navzoo.envs.gravity.camera import focal_length
 from navzoo.envs.gravity.config import GravityConfig
 from navzoo.envs.gravity.dataset import episode_seed, load_dataset, write_dataset
@@ -195,3 +195,32 @@ def test_dataset_command(tmp_path, capsys):
                      "--image-size", "24"]) == 0
     assert "wrote 5 frames" in capsys.readouterr().out
     assert load_dataset(str(tmp_path))["images"].shape == (5, 24, 24, 3)
+
+
+def test_lidar_pattern_and_a_wall_at_a_known_distance():
+    import pybullet as p
+
+    from navzoo.envs.gravity.lidar import lidar_directions, lidar_scan
+
+    cfg = GravityConfig(mode="flight", lidar_channels=16, lidar_azimuth_step=5.0, lidar_noise=0.0)
+    d = lidar_directions(cfg)
+    assert d.shape == (16 * 72, 3) == (cfg.lidar_rays, 3)
+    np.testing.assert_allclose(np.linalg.norm(d, axis=1), 1.0)
+    elevation = np.degrees(np.arcsin(d[:, 2]))
+    assert elevation.min() == pytest.approx(-30.0) and elevation.max() == pytest.approx(10.0)
+    client = p.connect(p.DIRECT)
+    try:  # a wall 5 m ahead (its face at x = 5), nothing else
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.1, 20, 20], physicsClientId=client)
+        p.createMultiBody(0, col, -1, [5.1, 0, 0], physicsClientId=client)
+        pts, hits = lidar_scan(client, [0, 0, 0], np.eye(3), d, 40.0, 0.0, np.random.default_rng(0))
+        ahead = hits & (d[:, 0] > 0.9)
+        assert ahead.any() and not hits[d[:, 0] < -0.1].any()  # nothing behind the sensor
+        np.testing.assert_allclose(pts[ahead, 0], 5.0, atol=1e-3)
+        assert np.all(pts[~hits] == 0)
+        # a rolled sensor returns the same wall in its own (body) frame
+        R = euler_to_matrix(np.radians(20), 0.0, 0.0)
+        pts2, hits2 = lidar_scan(client, [0, 0, 0], R, d, 40.0, 0.0, np.random.default_rng(0))
+        world = pts2[hits2] @ R.T
+        np.testing.assert_allclose(world[world[:, 0] > 1, 0], 5.0, atol=1e-3)
+    finally:
+        p.disconnect(client)

@@ -162,3 +162,13 @@ def test_flight_table_runs_every_method(gravity_runs, tmp_path):
     # the leaderboard picks the marked tables up, after the suites
     md = write_leaderboard(tmp_path, tmp_path / "LEADERBOARD.md", reps=50).read_text()
     assert "## attitude_flight" in md and "Gyro+MLE+DGSphere" in md and "<!--" not in md
+
+
+def test_throughput_script_reports_every_figure(tmp_path):
+    bench = load_benchmark("gravity_throughput")
+    assert bench.main(["--runs", "1", "--frames", "20", "--samples", "50", "--out", str(tmp_path)]) == 0
+    result = json.loads((tmp_path / "gravity_throughput.json").read_text())
+    for key in ("static_wall_fps", "static_cpu_fps", "static_rss_mb", "flight_wall_hz", "ekf_hz", "cnn_ms",
+                "dgsphere_ms"):
+        assert result[key] > 0, key
+    assert "frames/s" in (tmp_path / "gravity_throughput.md").read_text()
