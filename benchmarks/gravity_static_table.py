@@ -22,8 +22,42 @@ PAPER = {"MLE with rejection": (1.368, 1.121), "MLE without rejection": (1.982, 
          "Regression": (1.948, 1.902), "Statistics (mean label)": (15.3, 14.8)}
 
 
+KEEPS = (0.9, 0.8, 0.7)  # kept fractions on validation; the paper's rejection kept 79.5 % of its test set
+
+
 def load_runs(runs: Path, experiment: str) -> list[dict]:
-    return [json.loads(p.read_text()) for p in sorted((runs / experiment).glob("*/eval.json"))]
+    out = []
+    for p in sorted((runs / experiment).glob("*/eval.json")):
+        result = json.loads(p.read_text())
+        result["run_dir"] = str(p.parent)
+        out.append(result)
+    return out
+
+
+def rejection_curve(run: dict, keeps=KEEPS) -> list[dict]:
+    """Test MAE when the rejection threshold is the validation quantile keeping ``keep`` of the frames."""
+    from omegaconf import OmegaConf
+
+    from navzoo.envs.gravity.dataset import load_dataset
+    from navzoo.estimators.attitude.gravity_net import load_checkpoint, predict, rejection_score_cov
+    from navzoo.zoo.train_gravity import attitude_mae
+
+    run_dir = Path(run["run_dir"])
+    cfg = OmegaConf.load(run_dir / "config.yaml")
+    folder = Path(cfg.agent.data.root) / f"{int(cfg.env.kwargs.image_size)}px"
+    model, _ = load_checkpoint(run_dir / "final_model.pt")
+    val, test = load_dataset(str(folder / "val")), load_dataset(str(folder / "test"))
+    val_score = rejection_score_cov(predict(model, val["images"])[1])
+    g, cov = predict(model, test["images"])
+    score = rejection_score_cov(cov)
+    rows = []
+    for keep in keeps:
+        threshold = float(np.quantile(val_score, keep))
+        kept = score <= threshold
+        roll, pitch = attitude_mae(g[kept], test["gravity"][kept])
+        rows.append({"keep_val": keep, "threshold": threshold, "kept_test": float(kept.mean()), "mae_roll": roll,
+                     "mae_pitch": pitch})
+    return rows
 
 
 def build_table(mle: list[dict], regression: list[dict]) -> dict:
@@ -39,6 +73,12 @@ def build_table(mle: list[dict], regression: list[dict]) -> dict:
             rows[name]["kept"] = [r["test"]["kept_fraction"] for r in runs]
 
     add("MLE with rejection", mle, "mae_roll_rejected", "mae_pitch_rejected", kept=True)
+    for keep in KEEPS:
+        if mle and all("rejection_curve" in r for r in mle):
+            curve = [next(c for c in r["rejection_curve"] if c["keep_val"] == keep) for r in mle]
+            rows[f"MLE with rejection, keep {keep:.0%} of validation"] = {
+                "roll": [c["mae_roll"] for c in curve], "pitch": [c["mae_pitch"] for c in curve],
+                "kept": [c["kept_test"] for c in curve], "seeds": [r["seed"] for r in mle]}
     add("MLE without rejection", mle, "mae_roll", "mae_pitch")
     add("Regression", regression, "mae_roll", "mae_pitch")
     add("Statistics (mean label)", mle or regression, "statistics_mae_roll", "statistics_mae_pitch")
@@ -61,15 +101,40 @@ def markdown(rows: dict, mle: list[dict]) -> str:
              "| method | seeds | MAE roll | MAE pitch | kept | paper roll / pitch |", "|---|---:|---|---|---|---|"]
     for name, row in rows.items():
         kept = _cell(row["kept"]) if "kept" in row else "1.00"
-        paper = "{:.3f} / {:.3f}".format(*PAPER[name])
+        paper = "{:.3f} / {:.3f}".format(*PAPER[name]) if name in PAPER else "-"
         lines.append(f"| {name} | {len(row['seeds'])} | {_cell(row['roll'])} | {_cell(row['pitch'])} | {kept} | "
                      f"{paper} |")
     if mle:
         thresholds = ", ".join(f"{r['reject_threshold']:.2e}" for r in mle)
-        lines += ["", f"Rejection threshold on sqrt(S00 S11 S22): {thresholds} (per seed; see the run config: "
-                  "the paper's 1e-4 or a validation quantile). Covariance scale for the EKF (validation NIS): "
+        lines += ["", f"\"MLE with rejection\": the paper's threshold on sqrt(S00 S11 S22), {thresholds}. The "
+                  "\"keep x %\" rows set the threshold to the validation quantile keeping x % of the validation "
+                  "frames (the paper's rejection kept 79.5 % of its synthetic test set); \"kept\" is the fraction "
+                  "of test frames kept. Covariance scale for the EKF (validation NIS): "
                   + ", ".join(f"{r['cov_scale']:.3g}" for r in mle) + "."]
     return "\n".join(lines) + "\n"
+
+
+def example_frames(run: dict, path: Path, n: int = 8) -> None:
+    """Test frames upscaled with the true (red) and the MLE net's (green) horizon drawn in."""
+    import cv2
+    from omegaconf import OmegaConf
+
+    from navzoo.envs.gravity.dataset import load_dataset
+    from navzoo.envs.gravity.render import draw_horizon
+    from navzoo.estimators.attitude.gravity_net import load_checkpoint, predict
+
+    run_dir = Path(run["run_dir"])
+    cfg = OmegaConf.load(run_dir / "config.yaml")
+    test = load_dataset(str(Path(cfg.agent.data.root) / f"{int(cfg.env.kwargs.image_size)}px" / "test"))
+    model, extra = load_checkpoint(run_dir / "final_model.pt")
+    g, _ = predict(model, test["images"][:n])
+    tiles = []
+    for img, true, est in zip(test["images"][:n], test["gravity"][:n], g):
+        big = cv2.resize(img, (192, 192), interpolation=cv2.INTER_NEAREST)
+        big = draw_horizon(big, true, extra.get("fov_deg", 70.0), color=(255, 60, 60))
+        tiles.append(draw_horizon(big, est, extra.get("fov_deg", 70.0), color=(60, 255, 60)))
+    rows = [np.concatenate(tiles[i:i + 4], axis=1) for i in range(0, len(tiles), 4)]
+    cv2.imwrite(str(path), np.concatenate(rows, axis=0)[:, :, ::-1])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -81,10 +146,15 @@ def main(argv: list[str] | None = None) -> int:
     mle, regression = load_runs(runs, "gravity_mle"), load_runs(runs, "gravity_regression")
     if not mle and not regression:
         raise SystemExit(f"no gravity_mle / gravity_regression runs under {runs}; train them first")
+    for run in mle:
+        run["rejection_curve"] = rejection_curve(run)
     rows = build_table(mle, regression)
     out.mkdir(parents=True, exist_ok=True)
     (out / "attitude_static.json").write_text(json.dumps({"rows": rows, "paper": PAPER}, indent=1))
     text = markdown(rows, mle)
+    if mle:
+        example_frames(mle[0], out / "attitude_static_frames.png")
+        text += ("\n![test frames: true horizon red, MLE estimate green](results/attitude_static_frames.png)\n")
     (out / "attitude_static.md").write_text(text)
     print(text)
     return 0

@@ -73,7 +73,7 @@ def test_camera_projection_convention():
     K = camera_matrix(W, H, 70.0)
     assert K[0, 0] == pytest.approx((W / 2) / math.tan(math.radians(35)))
     assert (K[0, 2], K[1, 2]) == ((W - 1) / 2, (H - 1) / 2)
-    d = pixel_rays(H, W)
+    d = pixel_rays(H, W, 70.0)
     assert np.allclose(d[(H - 1) // 2, 0], [1, d[0, 0, 1], d[(H - 1) // 2, 0, 2]])
     assert d[0, 0, 1] > 0 and d[0, 0, 2] > 0  # top-left pixel looks left (+y) and up (+z)
     assert d[-1, -1, 1] < 0 and d[-1, -1, 2] < 0

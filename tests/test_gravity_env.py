@@ -11,8 +11,8 @@ from gymnasium.utils.env_checker import check_env
 from scipy.spatial.transform import Rotation
 
 import navzoo  # noqa: F401
+from navzoo.core.pinhole import pixel_rays
 from navzoo.core.rotations import attitude_from_gravity, euler_to_matrix, gravity_from_attitude
-from navzoo.envs.gravity.camera import focal_length
 from navzoo.envs.gravity.config import GravityConfig
 from navzoo.envs.gravity.dataset import episode_seed, load_dataset, write_dataset
 from navzoo.envs.gravity.env import GravityFromImageEnv, angle_between_deg
@@ -50,10 +50,7 @@ def test_static_labels_match_the_pose():
 
 def _sky_elevations(image: np.ndarray, sky: np.ndarray, gravity: np.ndarray, fov: float) -> np.ndarray:
     """Elevation (deg) above the horizon of ``gravity`` of every sky-coloured pixel's ray."""
-    size = image.shape[0]
-    f, c = focal_length(size, fov), size / 2.0
-    v, u = np.mgrid[0:size, 0:size] + 0.5
-    rays = np.stack([np.full(u.shape, f), c - u, c - v], axis=-1)
+    rays = pixel_rays(image.shape[0], image.shape[1], fov)
     rays /= np.linalg.norm(rays, axis=-1, keepdims=True)
     is_sky = np.all(image == sky, axis=-1)
     assert is_sky.sum() > 20, "the test pose must see some sky"
@@ -115,9 +112,9 @@ def test_towns_and_poses_vary_by_seed_and_stay_on_streets():
 
 def test_horizon_of_a_level_camera_is_the_middle_row():
     (u0, v0), (u1, v1) = horizon_line(gravity_from_attitude(0.0, 0.0), 64, 70.0)
-    assert v0 == pytest.approx(32.0) and v1 == pytest.approx(32.0)
+    assert v0 == pytest.approx(31.5) and v1 == pytest.approx(31.5)  # pixel-index centre (size - 1) / 2
     (_, v0), (_, v1) = horizon_line(gravity_from_attitude(0.0, np.radians(10)), 64, 70.0)
-    assert v0 < 32 and v1 < 32  # nose down: the horizon moves up the image
+    assert v0 < 31.5 and v1 < 31.5  # nose down: the horizon moves up the image
 
 
 def test_flight_passes_check_env():

@@ -58,3 +58,20 @@ def test_euler_rates_match_finite_differences():
 def test_zero_gravity_vector_is_rejected():
     with pytest.raises(ValueError, match="zero"):
         attitude_from_gravity([0.0, 0.0, 0.0])
+
+
+def test_pinhole_projection_inverts_pixel_rays():
+    from navzoo.core.pinhole import camera_matrix, focal_length, pixel_rays, project
+
+    rays = pixel_rays(48, 64, 70.0)
+    uv = project(rays, 64, 48, 70.0)
+    v, u = np.mgrid[0:48, 0:64]
+    np.testing.assert_allclose(uv[..., 0], u, atol=1e-9)
+    np.testing.assert_allclose(uv[..., 1], v, atol=1e-9)
+    assert focal_length(64, 90.0) == pytest.approx(32.0)
+    K = camera_matrix(64, 48, 90.0)
+    assert K[0, 2] == pytest.approx(31.5) and K[1, 2] == pytest.approx(23.5)
+    # left of the image is body +y, the top is body +z
+    assert rays[0, 0, 1] > 0 and rays[0, 0, 2] > 0
+    with pytest.raises(ValueError, match="fov"):
+        focal_length(64, 180.0)

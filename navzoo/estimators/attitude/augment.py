@@ -1,7 +1,7 @@
 """Label-consistent augmentation for the gravity-from-image CNN (spec/attitude.md, "Dataset").
 
-Camera convention (shared with the attitude env, which renders with it)
------------------------------------------------------------------------
+Camera convention (``navzoo.core.pinhole``, shared with the attitude env, which renders with it)
+----------------------------------------------------------------------------------------------
 * The camera looks along body +x (body frame FLU: x forward, y left, z up, see
   :mod:`navzoo.core.rotations`). Image column ``u`` grows to the right (body -y), row ``v``
   grows downward (body -z).
@@ -47,6 +47,7 @@ import math
 import cv2
 import numpy as np
 
+from navzoo.core.pinhole import BODY_TO_CAMERA, camera_matrix, pixel_rays
 from navzoo.core.rotations import rot_x, rot_y
 
 __all__ = [
@@ -69,7 +70,6 @@ IMAGE_MEAN = 0.5
 IMAGE_STD = 0.5
 
 # body (x forward, y left, z up) -> OpenCV camera (x right, y down, z forward)
-BODY_TO_CAMERA = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])
 
 
 def _check_image(image) -> np.ndarray:
@@ -84,30 +84,6 @@ def _check_label(label) -> np.ndarray:
     if label.shape != (3,) or not np.all(np.isfinite(label)):
         raise ValueError(f"expected a finite gravity label of shape (3,), got {label!r}")
     return label
-
-
-def _check_fov(fov_deg: float) -> float:
-    fov_deg = float(fov_deg)
-    if not 0.0 < fov_deg < 180.0:
-        raise ValueError(f"fov_deg must be in (0, 180), got {fov_deg}")
-    return fov_deg
-
-
-def camera_matrix(width: int, height: int, fov_deg: float = DEFAULT_FOV_DEG) -> np.ndarray:
-    """Pinhole intrinsics ``K`` (3 x 3) of the convention above."""
-    fov_deg = _check_fov(fov_deg)
-    if int(width) < 1 or int(height) < 1:
-        raise ValueError(f"image size must be positive, got width={width} height={height}")
-    f = (width / 2.0) / math.tan(math.radians(fov_deg) / 2.0)
-    return np.array([[f, 0.0, (width - 1) / 2.0], [0.0, f, (height - 1) / 2.0], [0.0, 0.0, 1.0]])
-
-
-def pixel_rays(height: int, width: int, fov_deg: float = DEFAULT_FOV_DEG) -> np.ndarray:
-    """Body-frame ray ``(1, -(u - cx) / f, -(v - cy) / f)`` of every pixel, shape ``(H, W, 3)`` (not unit)."""
-    K = camera_matrix(width, height, fov_deg)
-    f, cx, cy = K[0, 0], K[0, 2], K[1, 2]
-    v, u = np.mgrid[0:height, 0:width].astype(float)
-    return np.stack([np.ones_like(u), -(u - cx) / f, -(v - cy) / f], axis=-1)
 
 
 def _unit(g: np.ndarray) -> np.ndarray:
@@ -150,7 +126,6 @@ def rotate_pitch(image, label, angle_deg: float, fov_deg: float = DEFAULT_FOV_DE
     Label: ``rot_y(angle)^T @ label``. ``fov_deg`` must be the horizontal FOV the image was taken with.
     """
     image, label = _check_image(image), _check_label(label)
-    fov_deg = _check_fov(fov_deg)
     h, w = image.shape[:2]
     b = float(angle_deg)
     if b == 0.0:
