@@ -9,8 +9,9 @@ and runs each method on the same recording:
 
 All filters start at the true initial attitude (hovering at the route's start). The
 CNNs are the trained checkpoints of ``gravity_regression`` / ``gravity_mle`` (their R and
-rejection threshold come from the validation split). DGSphere's fixed R is calibrated
-on a separate calibration flight (seed 4,000,000), never on the evaluation flights.
+rejection threshold come from the validation split). The fixed R of DGSphere and of the
+accelerometer (Gyro+Acc) are measured on a separate calibration flight (seed 4,000,000),
+never on the evaluation flights.
 Writes ``benchmarks/results/attitude_flight.json`` / ``.md`` and
 ``attitude_flight.png`` (estimated vs true roll and pitch over time, first flight).
 
@@ -64,21 +65,32 @@ def record_flight(seed: int, duration: float, image_size: int = 64, progress: bo
             "accel_noise": cfg.accel_noise}
 
 
-def calibrate_dgsphere(flight: dict) -> float:
-    """RMS per-axis error (deg) of DGSphere on a calibration flight, prior = truth (2 dof)."""
-    d, sq = DGSphere(), []
+def _sigma_deg(estimates: np.ndarray, truth: np.ndarray) -> float:
+    """Per-axis RMS angle (deg) between unit vectors: sqrt(mean squared angle / 2) (2 dof)."""
+    cos = np.clip(np.sum(estimates * truth, axis=1), -1.0, 1.0)
+    return float(np.degrees(np.sqrt(np.mean(np.arccos(cos) ** 2) / 2.0)))
+
+
+def calibrate(flight: dict) -> tuple[float, float]:
+    """Fixed-R sigmas (deg) of DGSphere (prior = truth) and of the accelerometer on a calibration flight."""
+    d, est, truth = DGSphere(), [], []
     for k, cloud in flight["clouds"].items():
         pts = cloud[np.linalg.norm(cloud, axis=1) > 0].astype(float)
-        truth = gravity_from_attitude(flight["roll"][k], flight["pitch"][k])
-        res = d.estimate(pts, truth)
+        g = gravity_from_attitude(flight["roll"][k], flight["pitch"][k])
+        res = d.estimate(pts, g)
         if res.status == "ok":
-            sq.append(np.arccos(np.clip(res.gravity @ truth, -1, 1)) ** 2)
-    return float(np.degrees(np.sqrt(np.mean(sq) / 2.0)))
+            est.append(res.gravity)
+            truth.append(g)
+    acc = -flight["imu"][:, 3:]
+    acc = acc / np.linalg.norm(acc, axis=1, keepdims=True)
+    g_all = gravity_from_attitude(flight["roll"], flight["pitch"])
+    return _sigma_deg(np.asarray(est), np.asarray(truth)), _sigma_deg(acc, g_all)
 
 
-def run_fusion(flight: dict, sources, cnn=None, extra=None, dgs_sigma: float = 1.0) -> tuple[np.ndarray, ...]:
+def run_fusion(flight: dict, sources, cnn=None, extra=None, dgs_sigma: float = 1.0,
+               acc_sigma: float | None = None) -> tuple[np.ndarray, ...]:
     f = AttitudeFusion(sources, cnn=cnn, cnn_extra=extra, gyro_noise=flight["gyro_noise"],
-                       accel_noise=flight["accel_noise"], dgsphere_sigma_deg=dgs_sigma,
+                       accel_noise=flight["accel_noise"], acc_sigma_deg=acc_sigma, dgsphere_sigma_deg=dgs_sigma,
                        roll0=flight["roll"][0], pitch0=flight["pitch"][0], init_std_deg=0.5)
     out = np.empty((len(flight["imu"]), 2))
     for k, sample in enumerate(flight["imu"]):
@@ -87,12 +99,12 @@ def run_fusion(flight: dict, sources, cnn=None, extra=None, dgs_sigma: float = 1
     return out[:, 0], out[:, 1], {s: tuple(c) for s, c in f.counts.items()}
 
 
-def methods(flight: dict, mle, mle_extra, reg, reg_extra, dgs_sigma: float) -> dict:
+def methods(flight: dict, mle, mle_extra, reg, reg_extra, dgs_sigma: float, acc_sigma: float) -> dict:
     gyr, acc, dt = flight["imu"][:, :3], flight["imu"][:, 3:], flight["dt"]
     r0, p0 = flight["roll"][0], flight["pitch"][0]
     out = {
         "Gyro": run_fusion(flight, ()),
-        "Gyro+Acc": run_fusion(flight, ("acc",)),
+        "Gyro+Acc": run_fusion(flight, ("acc",), acc_sigma=acc_sigma),
         "Gyro+Regression": run_fusion(flight, ("cnn",), reg, reg_extra),
         "Gyro+MLE": run_fusion(flight, ("cnn",), mle, mle_extra),
         "Gyro+DGSphere": run_fusion(flight, ("dgsphere",), dgs_sigma=dgs_sigma),
@@ -158,14 +170,15 @@ def main(argv: list[str] | None = None) -> int:
     size = int(mle.image_size[0])
     if tuple(reg.image_size) != tuple(mle.image_size):
         raise SystemExit(f"the CNNs take different image sizes: {mle.image_size} vs {reg.image_size}")
-    dgs_sigma = calibrate_dgsphere(record_flight(CALIBRATION_SEED, min(args.duration, 60.0)))
-    print(f"DGSphere sigma calibrated on flight seed {CALIBRATION_SEED}: {dgs_sigma:.3f} deg")
+    dgs_sigma, acc_sigma = calibrate(record_flight(CALIBRATION_SEED, min(args.duration, 60.0), size))
+    print(f"calibrated on flight seed {CALIBRATION_SEED}: DGSphere sigma {dgs_sigma:.3f} deg, "
+          f"accelerometer sigma {acc_sigma:.3f} deg")
     per_flight: dict[str, list] = {}
     counts: dict[str, list] = {}
     first = None
     for i in range(args.flights):
         flight = record_flight(EVAL_SEED + i, args.duration, size)
-        est = methods(flight, mle, mle_extra, reg, reg_extra, dgs_sigma)
+        est = methods(flight, mle, mle_extra, reg, reg_extra, dgs_sigma, acc_sigma)
         for name, (r, p, c) in est.items():
             er, ep = attitude_error_deg(r, p, flight["roll"], flight["pitch"])
             per_flight.setdefault(name, []).append((float(er.mean()), float(ep.mean()), float(er[-1]), float(ep[-1])))
@@ -178,7 +191,7 @@ def main(argv: list[str] | None = None) -> int:
             for name, vals in per_flight.items()}
     meta = {"flights": args.flights, "duration_s": args.duration,
             "eval_seeds": [EVAL_SEED + i for i in range(args.flights)],
-            "dgsphere_sigma_deg": dgs_sigma, "calibration_seed": CALIBRATION_SEED,
+            "dgsphere_sigma_deg": dgs_sigma, "accelerometer_sigma_deg": acc_sigma, "calibration_seed": CALIBRATION_SEED,
             "mle_checkpoint": args.mle, "regression_checkpoint": args.regression,
             "mle_extra": mle_extra, "regression_extra": reg_extra, "seconds": time.perf_counter() - t0}
     out = Path(args.out)
@@ -198,9 +211,10 @@ def main(argv: list[str] | None = None) -> int:
         mark = "**" if name == best else ""
         lines.append(f"| {mark}{name}{mark} | {row['mae_roll']:.3f} | {row['mae_pitch']:.3f} | {fr:.2f} | {fp:.2f} | "
                      f"{paper} |")
-    lines += ["", f"Lowest roll + pitch MAE: **{best}**. DGSphere R: sigma {dgs_sigma:.3f} deg (calibration flight "
-              f"seed {CALIBRATION_SEED}). MLE: R = {mle_extra.get('cov_scale', 1):.3g} x S, rejection above "
-              f"1.2 x {mle_extra.get('reject_threshold', float('nan')):.2e}; regression: R = "
+    lines += ["", f"Lowest roll + pitch MAE: **{best}**. Fixed R measured on a calibration flight (seed "
+              f"{CALIBRATION_SEED}, not an evaluation flight): DGSphere sigma {dgs_sigma:.3f} deg, accelerometer "
+              f"as gravity sigma {acc_sigma:.2f} deg. MLE: R = {mle_extra.get('cov_scale', 1):.3g} x S, rejection "
+              f"above 1.2 x {mle_extra.get('reject_threshold', float('nan')):.2e}; regression: R = "
               f"{reg_extra['residual_var']:.2e} I (validation residuals).", "",
               "![estimated vs true attitude](results/attitude_flight.png)", ""]
     text = "\n".join(lines)

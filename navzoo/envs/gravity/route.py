@@ -127,7 +127,9 @@ def plan_flight(config: GravityConfig, rng: np.random.Generator, origin: float) 
     laps = int(np.ceil(config.cruise_speed * config.flight_duration / perimeter)) + 1
     s, v, pts = _speed_profile(path, config.cruise_speed, laps)
     t_path = np.r_[0.0, np.cumsum(np.diff(s) / (0.5 * (v[1:] + v[:-1])))]
-    pad = 2  # samples on each side, so the finite differences are central everywhere we keep
+    # samples planned beyond each end and trimmed: the smoothing and the finite differences
+    # would otherwise see a vehicle that stops dead at the end of the flight
+    pad = int(np.ceil(4.0 * SMOOTHING / dt)) + 2
     t = (np.arange(n + 2 * pad) - pad) * dt
     xy = np.c_[np.interp(t, t_path, pts[:, 0]), np.interp(t, t_path, pts[:, 1])]
     if config.weave_amplitude > 0:  # slalom on the straights: lateral offset along the path normal

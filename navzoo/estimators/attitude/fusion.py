@@ -20,7 +20,8 @@ Measurement noise:
 - DGSphere: a fixed R (``dgsphere_sigma_deg``), prior = the filter's current estimate;
   only two-or-more-wall estimates are fused (a single wall's estimate is the prior
   projected onto the wall plane, which would shrink P along the unobserved direction).
-- Accelerometer: ``GyroAccEKF``'s fixed R.
+- Accelerometer: ``GyroAccEKF``'s fixed R from the accelerometer noise and a dynamic
+  acceleration allowance, or an isotropic ``acc_sigma_deg`` (e.g. measured on a flight).
 Every update is gated by the EKF's NIS test.
 """
 
@@ -45,12 +46,14 @@ class AttitudeFusion:
 
     Parameters: ``gravity_sources`` (subset of SOURCES); ``cnn`` a GravityNet and its
     checkpoint ``cnn_extra`` (cov_scale, reject_threshold, residual_var); ``gyro_noise``
-    (rad/s per sample) and ``accel_noise`` (m/s^2) of the IMU; ``dgsphere_sigma_deg``; the
+    (rad/s per sample) and ``accel_noise`` (m/s^2) of the IMU, ``dyn_accel`` or
+    ``acc_sigma_deg`` for the accelerometer's R; ``dgsphere_sigma_deg``; the
     initial attitude and its std; ``flight_reject_factor`` (threshold multiplier).
     """
 
     def __init__(self, gravity_sources=(), cnn=None, cnn_extra: dict | None = None, gyro_noise: float = 0.1,
-                 accel_noise: float = 0.1, dyn_accel: float = 0.5, dgsphere_sigma_deg: float = 1.0,
+                 accel_noise: float = 0.1, dyn_accel: float = 0.5, acc_sigma_deg: float | None = None,
+                 dgsphere_sigma_deg: float = 1.0,
                  roll0: float = 0.0, pitch0: float = 0.0, init_std_deg: float = 2.0,
                  flight_reject_factor: float = 1.2, iterations: int = 2):
         unknown = set(gravity_sources) - set(SOURCES)
@@ -71,7 +74,10 @@ class AttitudeFusion:
         threshold = extra.get("reject_threshold")
         self.reject_threshold = None if threshold is None else float(threshold) * flight_reject_factor
         self.residual_var = float(extra.get("residual_var", math.radians(3.0) ** 2))
-        self.R_acc = accel_gravity_cov(accel_noise, dyn_accel)
+        if acc_sigma_deg is not None and acc_sigma_deg <= 0:
+            raise ValueError(f"acc_sigma_deg={acc_sigma_deg!r} must be positive")
+        self.R_acc = (accel_gravity_cov(accel_noise, dyn_accel) if acc_sigma_deg is None
+                      else math.radians(acc_sigma_deg) ** 2)
         self.R_dgs = math.radians(dgsphere_sigma_deg) ** 2
         self.dgsphere = DGSphere() if "dgsphere" in self.sources else None
         self._last_gyro = None
