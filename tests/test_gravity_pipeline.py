@@ -172,3 +172,20 @@ def test_throughput_script_reports_every_figure(tmp_path):
                 "dgsphere_ms"):
         assert result[key] > 0, key
     assert "frames/s" in (tmp_path / "gravity_throughput.md").read_text()
+
+
+@pytest.mark.parametrize("experiment, head", [("gravity_mle", "mle"), ("gravity_regression", "regression")])
+def test_shipped_checkpoints_load_with_their_calibration(experiment, head):
+    from .zoo_helpers import ROOT
+
+    path = ROOT / "benchmarks" / "checkpoints" / experiment / "final_model.pt"
+    assert path.stat().st_size < 5 * 2**20
+    model, extra = load_checkpoint(path)
+    assert model.head == head and extra["image_size"] == 64 and extra["residual_var"] > 0
+    if head == "mle":
+        assert extra["cov_scale"] > 0 and extra["reject_threshold"] > 0
+    level = np.full((1, 64, 64, 3), 128, np.uint8)
+    from navzoo.estimators.attitude.gravity_net import predict
+
+    g, _ = predict(model, level)
+    assert np.isclose(np.linalg.norm(g), 1.0)
