@@ -67,7 +67,10 @@ def test_static_table(gravity_runs, tmp_path):
     table = load_benchmark("gravity_static_table")
     assert table.main(["--runs", str(gravity_runs / "runs"), "--out", str(tmp_path)]) == 0
     rows = json.loads((tmp_path / "attitude_static.json").read_text())["rows"]
-    assert set(rows) == {"MLE with rejection", "MLE without rejection", "Regression", "Statistics (mean label)"}
+    assert set(rows) == {"MLE with rejection", "MLE without rejection", "Regression", "Statistics (mean label)",
+                         *(f"MLE with rejection, keep {k:.0%} of validation" for k in (0.9, 0.8, 0.7))}
+    kept = [rows[f"MLE with rejection, keep {k:.0%} of validation"]["kept"][0] for k in (0.9, 0.8, 0.7)]
+    assert kept == sorted(kept, reverse=True)  # a lower validation quantile keeps fewer test frames
     text = (tmp_path / "attitude_static.md").read_text()
     assert text.startswith("<!-- leaderboard -->") and "| Regression | 1 |" in text
 

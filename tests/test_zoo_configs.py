@@ -42,7 +42,8 @@ def test_experiments_compose_with_their_names():
             "quad_recurrent_ppo"} <= set(names)
     for name in names:
         cfg = compose_cfg(f"experiment={name}")
-        expected = "QuadDepthAvoid-v0" if name.startswith("quad_") else "DynamicObstacleNav-v0"
+        expected = {"quad": "QuadDepthAvoid-v0", "gravity": "GravityFromImage-v0"}.get(name.split("_")[0],
+                                                                                      "DynamicObstacleNav-v0")
         assert cfg.name == name and cfg.env.id == expected
 
 
