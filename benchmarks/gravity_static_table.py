@@ -60,13 +60,17 @@ def rejection_curve(run: dict, keeps=KEEPS) -> list[dict]:
     return rows
 
 
-def build_table(mle: list[dict], regression: list[dict]) -> dict:
-    """Rows {method: {"roll": [...per seed], "pitch": [...], "kept": [...]}} from the runs' eval.json."""
+def build_table(mle: list[dict], regression: list[dict], label: str = "") -> dict:
+    """Rows {method: {"roll": [...per seed], "pitch": [...], "kept": [...]}} from the runs' eval.json.
+
+    ``label`` (e.g. "90 epochs") is appended to the row names of a training-budget variant.
+    """
     rows: dict[str, dict[str, list]] = {}
 
     def add(name, runs, roll_key, pitch_key, kept=False):
         if not runs:
             return
+        name = f"{name} [{label}]" if label else name
         rows[name] = {"roll": [r["test"][roll_key] for r in runs], "pitch": [r["test"][pitch_key] for r in runs],
                       "seeds": [r["seed"] for r in runs]}
         if kept:
@@ -76,12 +80,14 @@ def build_table(mle: list[dict], regression: list[dict]) -> dict:
     for keep in KEEPS:
         if mle and all("rejection_curve" in r for r in mle):
             curve = [next(c for c in r["rejection_curve"] if c["keep_val"] == keep) for r in mle]
-            rows[f"MLE with rejection, keep {keep:.0%} of validation"] = {
+            name = f"MLE with rejection, keep {keep:.0%} of validation"
+            rows[f"{name} [{label}]" if label else name] = {
                 "roll": [c["mae_roll"] for c in curve], "pitch": [c["mae_pitch"] for c in curve],
                 "kept": [c["kept_test"] for c in curve], "seeds": [r["seed"] for r in mle]}
     add("MLE without rejection", mle, "mae_roll", "mae_pitch")
     add("Regression", regression, "mae_roll", "mae_pitch")
-    add("Statistics (mean label)", mle or regression, "statistics_mae_roll", "statistics_mae_pitch")
+    if not label:
+        add("Statistics (mean label)", mle or regression, "statistics_mae_roll", "statistics_mae_pitch")
     return rows
 
 
@@ -96,12 +102,14 @@ def _cell(values) -> str:
 def markdown(rows: dict, mle: list[dict]) -> str:
     lines = ["<!-- leaderboard -->", "## attitude_static", "",
              "GravityFromImage-v0 static test split (1,000 frames, dataset seed 2; training 10,000 frames seed 0, "
-             "validation 1,000 seed 1). MAE in degrees, mean over training seeds (per-seed values in brackets). "
+             "validation 1,000 seed 1), 30 training epochs unless a row says otherwise. MAE in degrees, mean over "
+             "training seeds (per-seed values in brackets). "
              "Built by `python benchmarks/gravity_static_table.py`.", "",
              "| method | seeds | MAE roll | MAE pitch | kept | paper roll / pitch |", "|---|---:|---|---|---|---|"]
     for name, row in rows.items():
         kept = _cell(row["kept"]) if "kept" in row else "1.00"
-        paper = "{:.3f} / {:.3f}".format(*PAPER[name]) if name in PAPER else "-"
+        base = name.split(" [")[0]
+        paper = "{:.3f} / {:.3f}".format(*PAPER[base]) if base in PAPER and base == name else "-"
         lines.append(f"| {name} | {len(row['seeds'])} | {_cell(row['roll'])} | {_cell(row['pitch'])} | {kept} | "
                      f"{paper} |")
     if mle:
@@ -149,6 +157,15 @@ def main(argv: list[str] | None = None) -> int:
     for run in mle:
         run["rejection_curve"] = rejection_curve(run)
     rows = build_table(mle, regression)
+    # training-budget variants: runs/gravity_mle_<suffix> paired with runs/gravity_regression_<suffix>
+    for folder in sorted(runs.glob("gravity_mle_*")):
+        suffix = folder.name.removeprefix("gravity_mle")
+        v_mle, v_reg = load_runs(runs, folder.name), load_runs(runs, f"gravity_regression{suffix}")
+        if not v_mle:
+            continue
+        for run in v_mle:
+            run["rejection_curve"] = rejection_curve(run)
+        rows.update(build_table(v_mle, v_reg, label=f"{v_mle[0]['epochs']} epochs"))
     out.mkdir(parents=True, exist_ok=True)
     (out / "attitude_static.json").write_text(json.dumps({"rows": rows, "paper": PAPER}, indent=1))
     text = markdown(rows, mle)

@@ -73,6 +73,16 @@ def test_static_table(gravity_runs, tmp_path):
     assert kept == sorted(kept, reverse=True)  # a lower validation quantile keeps fewer test frames
     text = (tmp_path / "attitude_static.md").read_text()
     assert text.startswith("<!-- leaderboard -->") and "| Regression | 1 |" in text
+    # a training-budget variant (runs/gravity_mle_<suffix> + gravity_regression_<suffix>) gets its own rows
+    import shutil
+
+    variant = tmp_path / "variant_runs"
+    shutil.copytree(gravity_runs / "runs", variant)
+    for head in ("mle", "regression"):
+        shutil.copytree(variant / f"gravity_{head}", variant / f"gravity_{head}_long")
+    assert table.main(["--runs", str(variant), "--out", str(tmp_path / "v")]) == 0
+    rows = json.loads((tmp_path / "v" / "attitude_static.json").read_text())["rows"]
+    assert {"Regression [2 epochs]", "MLE with rejection [2 epochs]", "Regression"} <= set(rows)
 
 
 def test_mae_helpers():
