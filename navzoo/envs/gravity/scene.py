@@ -74,7 +74,7 @@ def generate_town(rng: np.random.Generator, config: GravityConfig) -> Town:
                     buildings.append([lx, ly, yaw, hx, hy, hz, rng.integers(0, 6)])
             for _ in range(rng.poisson(config.walls_per_block)):
                 length = rng.uniform(3.0, 8.0)
-                yaw = rng.uniform(-np.pi, np.pi)
+                rng.uniform(-np.pi, np.pi)  # unused draw, kept so that seeded towns (and datasets) stay as released
                 # on the block's edge strip, between the buildings and the street
                 side = rng.integers(0, 4)
                 along = rng.uniform(-half_block + length / 2, half_block - length / 2)
