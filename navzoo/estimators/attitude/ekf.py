@@ -271,7 +271,26 @@ def accel_gravity_cov(accel_noise=0.1, dyn_accel=0.5, g=STANDARD_GRAVITY):
 # filters
 
 
-class GyroIntegrator:
+class _RollPitch:
+    """Read-out shared by the filters: ``roll``, ``pitch`` (rad) and ``x = (roll, pitch)``."""
+
+    _r: float
+    _p: float
+
+    @property
+    def roll(self):
+        return self._r
+
+    @property
+    def pitch(self):
+        return self._p
+
+    @property
+    def x(self):
+        return np.array([self._r, self._p])
+
+
+class GyroIntegrator(_RollPitch):
     """Baseline "Gyro": x += E(x) w dt, no correction. ``update_gravity`` / ``update_accel`` ignore their input."""
 
     def __init__(self, roll0=0.0, pitch0=0.0):
@@ -293,20 +312,9 @@ class GyroIntegrator:
         """No correction: returns False."""
         return False
 
-    @property
-    def roll(self):
-        return self._r
-
-    @property
-    def pitch(self):
-        return self._p
-
-    @property
-    def x(self):
-        return np.array([self._r, self._p])
 
 
-class AttitudeEKF:
+class AttitudeEKF(_RollPitch):
     """Roll/pitch EKF (module docstring for the equations).
 
     Parameters
@@ -466,19 +474,7 @@ class AttitudeEKF:
         self.n_accepted += 1
         return True
 
-    # -- read-out -----------------------------------------------------------------------------
-
-    @property
-    def roll(self):
-        return self._r
-
-    @property
-    def pitch(self):
-        return self._p
-
-    @property
-    def x(self):
-        return np.array([self._r, self._p])
+    # -- read-out (roll, pitch, x: _RollPitch) -------------------------------------------------
 
     @property
     def P(self):
