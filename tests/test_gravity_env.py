@@ -234,3 +234,24 @@ def test_readme_documents_every_config_key_and_the_docstring_has_the_sections():
     for name in ["Description", "Action Space", "Observation Space", "Rewards", "Starting State", "Episode End",
                  "Arguments", "Version History"]:
         assert f"## {name}" in GravityFromImageEnv.__doc__
+
+
+@pytest.mark.parametrize("env_id", ["GravityFromImage-v0", "QuadDepthAvoid-v0", "DynamicObstacleNav-v0"])
+def test_every_env_rejects_an_unknown_render_mode_by_name(env_id):
+    cls = gym.spec(env_id).entry_point
+    module, _, name = cls.partition(":")
+    import importlib
+
+    env_cls = getattr(importlib.import_module(module), name)
+    with pytest.raises(ValueError, match="render_mode='human'"):
+        env_cls(render_mode="human")
+
+
+@pytest.mark.parametrize("env_id, key, value", [
+    ("GravityFromImage-v0", "lidar_vertical_fov", (10.0, -30.0)),
+    ("QuadDepthAvoid-v0", "speed_range", (0.2, 0.1)),
+    ("DynamicObstacleNav-v0", "obstacle_radius", (0.5, 0.2)),
+])
+def test_reversed_ranges_name_the_key(env_id, key, value):
+    with pytest.raises(ValueError, match=rf"{key}=.*low <= high"):
+        gym.make(env_id, **{key: value})

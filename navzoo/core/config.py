@@ -19,7 +19,8 @@ from typing import Any, TypeVar
 
 C = TypeVar("C")
 
-__all__ = ["bounded", "choice", "flag", "build_config", "validate_fields", "describe"]
+__all__ = ["bounded", "choice", "flag", "build_config", "validate_fields", "check_ordered", "check_render_mode",
+           "describe"]
 
 
 def bounded(default: Any, low: float, high: float, doc: str) -> Any:
@@ -80,6 +81,20 @@ def validate_fields(config: Any) -> None:
                 raise ValueError(f"{f.name}={value!r} must be True or False")
             value = bool(value)
         object.__setattr__(config, f.name, value)
+
+
+def check_ordered(config: Any, *names: str) -> None:
+    """Raise ``ValueError`` naming the key if a ``(low, high)`` field of ``config`` has low > high."""
+    for name in names:
+        lo, hi = getattr(config, name)
+        if lo > hi:
+            raise ValueError(f"{name}={getattr(config, name)!r} must be (low, high) with low <= high")
+
+
+def check_render_mode(render_mode: str | None, metadata: Mapping[str, Any]) -> None:
+    """Raise ``ValueError`` if ``render_mode`` is neither None nor one of ``metadata["render_modes"]``."""
+    if render_mode is not None and render_mode not in metadata["render_modes"]:
+        raise ValueError(f"render_mode={render_mode!r} is not one of {metadata['render_modes']}")
 
 
 def build_config(cls: type[C], overrides: Mapping[str, Any] | None = None) -> C:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from navzoo.core.config import bounded, choice, flag, validate_fields
+from navzoo.core.config import bounded, check_ordered, choice, flag, validate_fields
 
 __all__ = ["GravityConfig"]
 
@@ -67,12 +67,7 @@ class GravityConfig:
 
     def __post_init__(self) -> None:
         validate_fields(self)
-        lo, hi = self.altitude_range
-        if lo > hi:
-            raise ValueError(f"altitude_range={self.altitude_range!r} must be (low, high) with low <= high")
-        lo, hi = self.lidar_vertical_fov
-        if lo > hi:
-            raise ValueError(f"lidar_vertical_fov={self.lidar_vertical_fov!r} must be (low, high) with low <= high")
+        check_ordered(self, "altitude_range", "lidar_vertical_fov")
         for key in ("camera_rate", "lidar_rate"):
             ratio = self.imu_rate / getattr(self, key)
             if abs(ratio - round(ratio)) > 1e-9:

@@ -9,7 +9,7 @@ import numpy as np
 import pybullet as p
 from gymnasium import spaces
 
-from navzoo.core.config import build_config
+from navzoo.core.config import build_config, check_render_mode
 from navzoo.core.rotations import euler_to_matrix, gravity_from_attitude
 from navzoo.envs.gravity.camera import render_rgb
 from navzoo.envs.gravity.config import GravityConfig
@@ -93,8 +93,7 @@ class GravityFromImageEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode={render_mode!r} is not one of {self.metadata['render_modes']}")
+        check_render_mode(render_mode, self.metadata)
         self.config: GravityConfig = build_config(GravityConfig, kwargs)
         self.render_mode = render_mode
         cfg = self.config

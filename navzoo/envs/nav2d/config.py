@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from navzoo.core.config import bounded, choice, flag, validate_fields
+from navzoo.core.config import bounded, check_ordered, choice, flag, validate_fields
 
 MOTION_MODELS = ("linear", "random_waypoint", "social_force", "static")
 
@@ -69,12 +69,7 @@ class NavConfig:
 
     def __post_init__(self) -> None:
         validate_fields(self)
-        lo, hi = self.obstacle_radius
-        if lo > hi:
-            raise ValueError(f"obstacle_radius={self.obstacle_radius!r} must be (low, high) with low <= high")
-        lo, hi = self.box_size
-        if lo > hi:
-            raise ValueError(f"box_size={self.box_size!r} must be (low, high) with low <= high")
+        check_ordered(self, "obstacle_radius", "box_size")
         passage = max(0.6, 2.0 * self.obstacle_radius[1] + 0.1, 2.0 * self.robot_radius + 0.1)
         if self.num_static_boxes and self.box_size[1] + 2.0 * passage > self.arena_size:
             raise ValueError(

@@ -7,7 +7,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from navzoo.core.config import build_config
+from navzoo.core.config import build_config, check_render_mode
 from navzoo.envs.nav2d.config import NavConfig
 from navzoo.envs.nav2d.engine import NavEngine
 from navzoo.envs.nav2d.spaces import action_space, observation_layout, observation_space
@@ -102,8 +102,7 @@ class DynamicObstacleNavEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode={render_mode!r} is not one of {self.metadata['render_modes']}")
+        check_render_mode(render_mode, self.metadata)
         self.config: NavConfig = build_config(NavConfig, kwargs)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.config.dt))}

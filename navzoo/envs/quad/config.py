@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from navzoo.core.config import bounded, choice, flag, validate_fields
+from navzoo.core.config import bounded, check_ordered, choice, flag, validate_fields
 
 __all__ = ["QuadConfig"]
 
@@ -71,9 +71,7 @@ class QuadConfig:
 
     def __post_init__(self) -> None:
         validate_fields(self)
-        lo, hi = self.speed_range
-        if lo > hi:
-            raise ValueError(f"speed_range={self.speed_range!r} must be (low, high) with low <= high")
+        check_ordered(self, "speed_range")
         ticks = 240.0 / self.controller_rate
         if abs(ticks - round(ticks)) > 1e-9:
             raise ValueError(f"controller_rate={self.controller_rate!r} must divide 240 Hz (e.g. 240, 120, 80, 60)")

@@ -11,7 +11,7 @@ import pybullet as p
 from gymnasium import spaces
 
 from navzoo.core.angles import wrap_angle
-from navzoo.core.config import build_config
+from navzoo.core.config import build_config, check_render_mode
 from navzoo.envs.quad.camera import DepthCamera
 from navzoo.envs.quad.config import QuadConfig
 from navzoo.envs.quad.controller import CascadedController, quat_to_euler, quat_to_matrix
@@ -130,8 +130,7 @@ class QuadDepthAvoidEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode={render_mode!r} is not one of {self.metadata['render_modes']}")
+        check_render_mode(render_mode, self.metadata)
         self.config: QuadConfig = build_config(QuadConfig, kwargs)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.config.control_period))}
