@@ -4,7 +4,8 @@ Spec kinds: ``{"kind": "sb3", "path": ..., "algo": "stable_baselines3.TD3",
 "vecnormalize": path-or-None, "env_wrappers": [wrapper specs]}`` (the perception wrappers
 the model was trained with, applied to the evaluation env by ``zoo.episodes``),
 ``{"kind": "dwa", "kwargs": {...}}``, ``{"kind": "go_to_goal", "kwargs": {...}}``,
-``{"kind": "depth_reactive", "kwargs": {...}}`` (QuadDepthAvoid), ``{"kind": "a3c", "path": ...}``
+``{"kind": "depth_reactive", "kwargs": {...}}`` and ``{"kind": "course_planner", "kwargs": {...}}``
+(QuadDepthAvoid; the planner is privileged: it reads the course map), ``{"kind": "a3c", "path": ...}``
 (a GRU-A3C / A3C ``.pt`` file) and ``{"kind": "random"}``.
 Every built policy has SB3's ``predict(obs, state, episode_start, deterministic)`` call.
 """
@@ -17,12 +18,17 @@ from pathlib import Path
 
 from hydra.utils import get_class
 
-from navzoo.agents.classical import DepthReactiveController, DynamicWindowApproach, GapFollowingGoToGoal
+from navzoo.agents.classical import (
+    CoursePlanner,
+    DepthReactiveController,
+    DynamicWindowApproach,
+    GapFollowingGoToGoal,
+)
 from navzoo.agents.sb3 import CheckpointError, load_model
 
 __all__ = ["make_policy", "POLICY_KINDS"]
 
-POLICY_KINDS = ("sb3", "a3c", "dwa", "go_to_goal", "depth_reactive", "random")
+POLICY_KINDS = ("sb3", "a3c", "dwa", "go_to_goal", "depth_reactive", "course_planner", "random")
 
 
 class RandomPolicy:
@@ -78,6 +84,8 @@ def make_policy(spec: dict, env):
         return GapFollowingGoToGoal.from_env(env, **spec.get("kwargs", {}))
     if kind == "depth_reactive":
         return DepthReactiveController.from_env(env, **spec.get("kwargs", {}))
+    if kind == "course_planner":
+        return CoursePlanner.from_env(env, **spec.get("kwargs", {}))
     if kind == "a3c":
         from navzoo.agents.a3c import GRUA3C
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Level", "LEVELS", "Course", "generate_course", "course_difficulty"]
+__all__ = ["Level", "LEVELS", "Course", "generate_course", "course_occupancy", "course_difficulty"]
 
 OBSTACLE_HEIGHT = 5.0  # every obstacle stands on the ground and is taller than the ceiling
 WALL_THICKNESS = 0.3
@@ -153,6 +153,23 @@ def generate_course(rng: np.random.Generator, level_id: int) -> Course:
     )
 
 
+def course_occupancy(course: Course, xs: np.ndarray, ys: np.ndarray, movers_at: float | None = None) -> np.ndarray:
+    """Boolean (len(xs), len(ys)) grid: True where a cell centre lies in an obstacle footprint.
+
+    Trees and boxes always; the movers at time ``movers_at`` (s), or not at all with None.
+    """
+    gx, gy = np.meshgrid(np.asarray(xs, dtype=float), np.asarray(ys, dtype=float), indexing="ij")
+    occ = np.zeros(gx.shape, dtype=bool)
+    circles = [course.trees]
+    if movers_at is not None and len(course.movers):
+        circles.append(np.c_[course.mover_positions(movers_at), course.movers[:, 2]])
+    for x, y, r in np.concatenate(circles).reshape(-1, 3):
+        occ |= (gx - x) ** 2 + (gy - y) ** 2 <= r * r
+    for x, y, hx, hy in course.boxes:
+        occ |= (np.abs(gx - x) <= hx) & (np.abs(gy - y) <= hy)
+    return occ
+
+
 def course_difficulty(course: Course, resolution: float = 0.1) -> dict[str, float]:
     """Measured difficulty of a course.
 
@@ -166,14 +183,7 @@ def course_difficulty(course: Course, resolution: float = 0.1) -> dict[str, floa
     half_w = course.width / 2.0
     xs = np.arange(x0, x1, resolution) + resolution / 2
     ys = np.arange(-half_w, half_w, resolution) + resolution / 2
-    gx, gy = np.meshgrid(xs, ys, indexing="ij")
-    occ = np.zeros(gx.shape, dtype=bool)
-    for x, y, r in course.trees:
-        occ |= (gx - x) ** 2 + (gy - y) ** 2 <= r * r
-    for x, y, r in np.c_[course.mover_positions(0.0), course.movers[:, 2:3]] if len(course.movers) else []:
-        occ |= (gx - x) ** 2 + (gy - y) ** 2 <= r * r
-    for x, y, hx, hy in course.boxes:
-        occ |= (np.abs(gx - x) <= hx) & (np.abs(gy - y) <= hy)
+    occ = course_occupancy(course, xs, ys, movers_at=0.0)
     middle = np.abs(ys) <= half_w / 2
     return {
         "occupancy": float(occ.mean()),
