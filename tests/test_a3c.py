@@ -21,7 +21,7 @@ from navzoo.agents.a3c.agent import A3C, GRUA3C, WorkerError
 from navzoo.agents.a3c.model import ActorCritic, observation_layout, to_tensor
 from navzoo.agents.a3c.returns import bootstrap_value, n_step_returns
 from navzoo.agents.a3c.shared_adam import SharedAdam
-from navzoo.agents.a3c.worker import run_update, scale_action
+from navzoo.agents.a3c.worker import learning_rate_at, run_update, scale_action
 from navzoo.callbacks.curriculum import CurriculumCallback, LevelCurriculum
 from navzoo.zoo.train_a3c import build_a3c_agent
 
@@ -251,6 +251,36 @@ def test_ctrl_c_writes_a_checkpoint_and_exits(tmp_path):
 def test_bad_hyper_parameters_raise(kwargs):
     with pytest.raises(ValueError):
         GRUA3C(functools.partial(counting_env), **kwargs)
+
+
+def test_learning_rate_schedules():
+    hp = {"learning_rate": 2e-4, "lr_schedule": "linear", "budget": ("episodes", 100)}
+    assert learning_rate_at(hp, 0, 0) == pytest.approx(2e-4)
+    assert learning_rate_at(hp, 25, 10**6) == pytest.approx(1.5e-4)  # episodes budget: steps ignored
+    assert learning_rate_at(hp, 150, 0) == 0.0
+    by_steps = {**hp, "budget": ("steps", 1000)}
+    assert learning_rate_at(by_steps, 10**6, 500) == pytest.approx(1e-4)
+    assert learning_rate_at({**hp, "lr_schedule": "constant"}, 99, 0) == pytest.approx(2e-4)
+    with pytest.raises(ValueError, match="lr_schedule"):
+        learning_rate_at({**hp, "lr_schedule": "cosine"}, 0, 0)
+    with pytest.raises(ValueError, match="lr_schedule"):
+        GRUA3C(functools.partial(counting_env), lr_schedule="cosine")
+
+
+@pytest.mark.parametrize("schedule", ["constant", "linear"])
+def test_workers_apply_the_learning_rate_schedule(tmp_path, schedule):
+    agent = GRUA3C(functools.partial(counting_env), n_workers=1, hidden_size=8, learning_rate=1e-3,
+                   lr_schedule=schedule)
+    rates = []
+    agent.learn(total_episodes=30, progress_bar=False, callback=lambda stats: rates.append(stats["learning_rate"]))
+    assert len(rates) >= 30
+    if schedule == "constant":
+        assert rates == [pytest.approx(1e-3)] * len(rates)
+    else:  # 1e-3 (1 - episodes / 30) at the last update of each episode
+        assert rates[0] == pytest.approx(1e-3, rel=0.1) and rates[-1] < 1e-4
+        assert all(a >= b for a, b in zip(rates, rates[1:]))
+    agent.save(tmp_path / "m.pt")
+    assert GRUA3C.load(tmp_path / "m.pt", env=functools.partial(counting_env)).hp["lr_schedule"] == schedule
 
 
 def test_learn_needs_one_budget():

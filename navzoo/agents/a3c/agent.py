@@ -14,7 +14,7 @@ The trainer (this process) starts ``n_workers`` spawned worker processes and, wi
 ``eval_milestones``, one evaluator process; it reads their messages, keeps the shared
 curriculum level, logs to TensorBoard (``rollout/ep_return``, ``rollout/success_rate``,
 ``curriculum/level``, ``time/SPS``, ``train/policy_loss``, ``train/value_loss``,
-``train/entropy``, ``eval/success_rate``), shows a progress bar and writes checkpoints.
+``train/entropy``, ``train/learning_rate``, ``eval/success_rate``), shows a progress bar and writes checkpoints.
 A worker that raises stops the run with that worker's traceback (``WorkerError``) and no
 process left behind; Ctrl-C (or SIGTERM) writes a checkpoint and stops; ``learn(resume=True)`` in the
 same ``log_dir`` continues from the newest checkpoint.
@@ -38,7 +38,7 @@ from tqdm import tqdm
 
 from navzoo.agents.a3c.model import ActorCritic, to_tensor
 from navzoo.agents.a3c.shared_adam import SharedAdam
-from navzoo.agents.a3c.worker import evaluator_main, make_env, scale_action, worker_main
+from navzoo.agents.a3c.worker import LR_SCHEDULES, evaluator_main, make_env, scale_action, worker_main
 from navzoo.callbacks.curriculum import LevelCurriculum
 
 __all__ = ["GRUA3C", "A3C", "WorkerError"]
@@ -86,7 +86,7 @@ class GRUA3C:
 
     def __init__(self, env, n_workers: int = 2, n_steps: int = 5, gamma: float = 0.99, learning_rate: float = 1e-4,
                  entropy_coef: float = 0.01, value_coef: float = 0.5, max_grad_norm: float = 40.0,
-                 reward_scale: float = 1.0,
+                 reward_scale: float = 1.0, lr_schedule: str = "constant",
                  hidden_size: int = 256, recurrent: bool | None = None, init_log_std: float = -0.5,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
@@ -101,6 +101,8 @@ class GRUA3C:
             raise ValueError(f"max_grad_norm={max_grad_norm!r} must be positive")
         if not reward_scale > 0:
             raise ValueError(f"reward_scale={reward_scale!r} must be positive")
+        if lr_schedule not in LR_SCHEDULES:
+            raise ValueError(f"lr_schedule={lr_schedule!r} must be one of {list(LR_SCHEDULES)}")
         self.env_spec = _env_spec(env)
         probe = make_env(self.env_spec)
         self.observation_space, self.action_space = probe.observation_space, probe.action_space
@@ -109,7 +111,7 @@ class GRUA3C:
                              "hidden_size": int(hidden_size), "init_log_std": float(init_log_std)}
         self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
                    "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
-                   "reward_scale": float(reward_scale), "seed": int(seed)}
+                   "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule), "seed": int(seed)}
         self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
         self.curriculum = curriculum
         self.level = level if curriculum is None else curriculum.level
@@ -153,7 +155,8 @@ class GRUA3C:
         counters = {"steps": ctx.Value("q", self.num_timesteps), "episodes": ctx.Value("q", self.num_episodes),
                     "level": ctx.Value("i", int(self.level or 0)), "final": ctx.Value("b", 0)}
         stop, messages = ctx.Event(), ctx.Queue()
-        hp = {**self.hp, "session": self.sessions}
+        hp = {**self.hp, "session": self.sessions, "learning_rate": self.learning_rate,
+              "budget": ("episodes", total_episodes) if total_episodes is not None else ("steps", total_timesteps)}
         self.sessions += 1
         procs = [ctx.Process(target=worker_main, name=f"a3c-worker-{rank}", daemon=True,
                              args=(rank, self.env_spec, self.model_kwargs, hp, self.model, self.optimizer,
@@ -302,7 +305,7 @@ class GRUA3C:
         writer.add_scalar("rollout/episodes", self.num_episodes, step)
         writer.add_scalar("curriculum/level", stats["level"], step)
         writer.add_scalar("time/SPS", sps, step)
-        for key in ("policy_loss", "value_loss", "entropy"):
+        for key in ("policy_loss", "value_loss", "entropy", "learning_rate"):
             writer.add_scalar(f"train/{key}", stats[key], step)
 
     # ------------------------------------------------------------------ inference

@@ -10,7 +10,8 @@ truncation, 0 on termination), and the loss
 with A_t = R_t - V(s_t) detached and the rewards multiplied by ``reward_scale`` (the quad's
 +-200 terms would otherwise make the critic's gradient swamp the policy's under clipping).
 The local gradients, clipped to ``max_grad_norm``, are handed to the shared parameters
-and the shared Adam steps them (hogwild: no lock).
+and the shared Adam steps them (hogwild: no lock), at the learning rate of
+``learning_rate_at`` (constant, or annealed linearly to 0 over the run's budget).
 Local gradients are set to None after every update so they never accumulate. The GRU
 state is reset at episode starts and detached at every rollout boundary.
 
@@ -37,7 +38,26 @@ from navzoo.agents.a3c.returns import bootstrap_value, n_step_returns
 from navzoo.callbacks.milestones import play_episodes
 
 __all__ = ["make_env", "worker_main", "evaluator_main", "run_update", "set_env_level", "scale_action",
-           "evaluate_policy"]
+           "evaluate_policy", "learning_rate_at", "LR_SCHEDULES"]
+
+LR_SCHEDULES = ("constant", "linear")
+
+
+def learning_rate_at(hp: dict, episodes: int, steps: int) -> float:
+    """The learning rate after ``episodes`` / ``steps`` of the run (all sessions counted).
+
+    ``constant``: ``hp["learning_rate"]``. ``linear``: annealed linearly to 0 over the
+    budget ``hp["budget"] = ("episodes" | "steps", total)``, as in Mnih et al. (2016).
+    """
+    lr = float(hp["learning_rate"])
+    schedule = hp.get("lr_schedule", "constant")
+    if schedule == "constant":
+        return lr
+    if schedule != "linear":
+        raise ValueError(f"lr_schedule={schedule!r} must be one of {list(LR_SCHEDULES)}")
+    unit, total = hp["budget"]
+    done = episodes if unit == "episodes" else steps
+    return lr * max(0.0, 1.0 - done / max(int(total), 1))
 
 
 def scale_action(space, action: torch.Tensor) -> np.ndarray:
@@ -145,6 +165,9 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
         while not stop.is_set():
             if parent is not None and not parent.is_alive():
                 return  # the trainer was killed: do not outlive it
+            lr = learning_rate_at(hp, counters["episodes"].value, counters["steps"].value)
+            for group in optimizer.param_groups:  # this process's view; the moments stay shared
+                group["lr"] = lr
             obs, hidden, done, n, reward, losses = run_update(local, shared, optimizer, env, obs, hidden, hp)
             with counters["steps"].get_lock():
                 counters["steps"].value += n
@@ -161,7 +184,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
                     "success": bool(done.get("is_success", False)), "level": int(done.get("level", level)),
                     "terminated": bool(done["terminated"]), "truncated": bool(done["truncated"]),
                     "policy_loss": losses_sum[0] / updates, "value_loss": losses_sum[1] / updates,
-                    "entropy": losses_sum[2] / updates, "seconds": time.perf_counter() - t0,
+                    "entropy": losses_sum[2] / updates, "learning_rate": lr, "seconds": time.perf_counter() - t0,
                 }
                 queue.put(("episode", rank, stats))
                 level = counters["level"].value

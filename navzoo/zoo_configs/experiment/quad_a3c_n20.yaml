@@ -1,7 +1,8 @@
 # @package _global_
-# quad_a3c with 20-step rollouts and lr 2e-4 (paper: n = 5, lr 1e-4). On our two cores the
-# 4x fewer optimiser steps per env step give ~3x the steps/s, so the episode budget costs
-# a third of the time; on level 4 it also learned faster (runs/quad_gru_a3c_cl_n20, seed 0).
+# quad_a3c with 20-step rollouts and lr 2e-4 annealed linearly to 0 (paper: n = 5,
+# lr 1e-4 constant). On two cores 4x fewer optimiser steps per env step give ~3x the
+# steps/s; with a constant 2e-4 the first GRU-A3C+CL seed learned level 4 faster (0.48 at
+# 4,000 episodes) but collapsed to 0.00 by 5,000, hence the annealing.
 defaults:
   - quad_a3c
 name: quad_a3c_n20
@@ -9,3 +10,4 @@ agent:
   model:
     n_steps: 20
     learning_rate: 0.0002
+    lr_schedule: linear
