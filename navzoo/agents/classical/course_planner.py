@@ -38,12 +38,10 @@ from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from navzoo.envs.quad.env import DISTANCE_SCALE
 from navzoo.envs.quad.levels import Course, course_occupancy
 
 __all__ = ["CoursePlanner", "plan_course"]
-
-DISTANCE_SCALE = 25.0  # m; the env's normalisation of the goal distance (navzoo.envs.quad.env)
-
 
 def _yaw_from_quaternion(qx: float, qy: float, qz: float, qw: float) -> float:
     return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
@@ -85,7 +83,6 @@ class CoursePlan:
             self.goal_cell = int(index[fx[k], fy[k]])
         self.cost_to_go, self.predecessors = dijkstra(graph, indices=self.goal_cell, return_predecessors=True)
         self.reachable = np.isfinite(self.cost_to_go).reshape(occ.shape)
-        self.shape = occ.shape
 
     def _cell(self, xy) -> int:
         i = int(np.clip(round((xy[0] - self.xs[0]) / self.resolution), 0, len(self.xs) - 1))
