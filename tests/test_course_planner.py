@@ -78,6 +78,13 @@ def test_pose_from_the_observation_matches_the_vehicle():
     env.close()
 
 
+def test_distance_scale_matches_the_env():
+    from navzoo.agents.classical import course_planner
+    from navzoo.envs.quad import env as quad_env
+
+    assert course_planner.DISTANCE_SCALE == quad_env.DISTANCE_SCALE
+
+
 def fake_env(course: Course) -> SimpleNamespace:
     return SimpleNamespace(course=course, config=QuadConfig())
 

@@ -38,10 +38,13 @@ from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from navzoo.envs.quad.env import DISTANCE_SCALE
 from navzoo.envs.quad.levels import Course, course_occupancy
 
 __all__ = ["CoursePlanner", "plan_course"]
+
+# the env's goal-distance normalisation (navzoo.envs.quad.env.DISTANCE_SCALE; a test keeps them equal).
+# Not imported: that module loads pybullet, which prints to stderr in every CLI that imports the policies.
+DISTANCE_SCALE = 25.0  # m
 
 def _yaw_from_quaternion(qx: float, qy: float, qz: float, qw: float) -> float:
     return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
