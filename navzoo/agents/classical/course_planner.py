@@ -219,16 +219,14 @@ class CoursePlanner:
         movers = np.stack([course.mover_positions(t0 + t) for t in times])  # (T, K, 2)
         reach = course.movers[:, 2] + self.mover_clearance
         candidates = np.linspace(speed_cap, -1.0, 5)
-        best, best_gap = speed_cap, -np.inf
-        for action in candidates:
-            v = lo + (action + 1.0) / 2.0 * (hi - lo)
-            path = self._plan.lookahead_points(xy, v * times)  # (T, 2)
-            gap = float((np.hypot(*(movers - path[:, None, :]).transpose(2, 0, 1)) - reach).min())
-            if gap >= 0.0:
-                return float(action)
-            if gap > best_gap:
-                best, best_gap = float(action), gap
-        return best
+        distances = np.outer(lo + (candidates + 1.0) / 2.0 * (hi - lo), times).ravel()
+        order = np.argsort(distances, kind="stable")
+        paths = np.empty((len(distances), 2))
+        paths[order] = self._plan.lookahead_points(xy, distances[order])  # one walk along the path for all
+        paths = paths.reshape(len(candidates), len(times), 2)
+        gaps = (np.linalg.norm(movers[None] - paths[:, :, None, :], axis=-1) - reach).min(axis=(1, 2))
+        clear = np.nonzero(gaps >= 0.0)[0]
+        return float(candidates[clear[0]] if len(clear) else candidates[np.argmax(gaps)])
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         """One action (n,) for one Dict observation of the env given at construction."""
