@@ -77,6 +77,27 @@ def test_nll_equals_torch_log_prob():
     assert torch.isfinite(out.grad).all()
 
 
+def test_beta_nll_weights_by_detached_variance():
+    gen = torch.Generator().manual_seed(1)
+    n = 32
+    mu = torch.nn.functional.normalize(torch.randn(n, 3, generator=gen, dtype=torch.float64), dim=-1)
+    L = random_tril(n, gen)
+    target = torch.nn.functional.normalize(torch.randn(n, 3, generator=gen, dtype=torch.float64), dim=-1)
+    assert mle_nll(mu, L, target, beta=0.0).item() == pytest.approx(mle_nll(mu, L, target).item(), rel=1e-12)
+    per = -MultivariateNormal(mu, scale_tril=L).log_prob(target)
+    w = torch.linalg.det(L @ L.transpose(-1, -2)) ** (0.5 / 3)
+    assert mle_nll(mu, L, target, beta=0.5).item() == pytest.approx((w * per).mean().item(), rel=1e-10)
+    # beta = 1 with an isotropic S = s^2 I: the mean's gradient is the MSE-like -(t - mu) / n for
+    # every s (plain NLL would scale it by 1 / s^2)
+    for sigma in (0.01, 0.3):
+        m = mu.clone().requires_grad_(True)
+        iso = sigma * torch.eye(3, dtype=torch.float64).expand(n, 3, 3)
+        mle_nll(m, iso, target, beta=1.0).backward()
+        assert torch.allclose(m.grad, -(target - mu) / n, atol=1e-12)
+    with pytest.raises(ValueError, match="1.5"):
+        mle_nll(mu, L, target, beta=1.5)
+
+
 def test_tril_mapping_lower_triangular_positive_diagonal():
     gen = torch.Generator().manual_seed(1)
     out = torch.randn(16, 9, generator=gen)
@@ -261,6 +282,10 @@ def test_bad_inputs_name_the_value():
         GravityNet(image_size=300)
     with pytest.raises(ValueError, match="dropout"):
         GravityNet(dropout=1.5)
+    with pytest.raises(ValueError, match="nll_beta"):
+        GravityNet(nll_beta=-0.5)
+    with pytest.raises(ValueError, match="regression"):
+        GravityNet(head="regression", nll_beta=0.5)
     m = tiny()
     with pytest.raises(ValueError, match=r"\(40, 40\)"):
         predict(m, np.zeros((2, 40, 40, 3), np.uint8))

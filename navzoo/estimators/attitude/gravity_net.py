@@ -20,6 +20,11 @@ Heads
   second-order radial component only, and the network may otherwise drive one variance to 0.
   Loss: :func:`mle_nll` = mean of ``-MultivariateNormal(mu, scale_tril=L).log_prob(target)``
   (computed in closed form with a triangular solve; equal to torch's, see the tests).
+  ``nll_beta = b > 0`` turns it into the beta-NLL of Seitzer et al. (ICLR 2022): each sample's
+  NLL is weighted by ``stopgrad(det(S)^(1/3))^b``, so samples the network calls uncertain do
+  not lose their pull on the mean (plain NLL scales the mean's gradient by ``S^-1``, which
+  starves exactly the hard frames). ``b = 0`` (default) is the spec's plain NLL, ``b = 1``
+  gives the mean an MSE-like gradient while the covariance is still fitted.
 * ``head="regression"`` (the paper's baseline): 3 raw outputs, loss :func:`regression_loss` = MSE
   between the **raw** outputs and the unit label (the network learns unit-length outputs);
   :func:`predict` returns the outputs L2-normalised, and no covariance.
@@ -103,7 +108,7 @@ class GravityNet(nn.Module):
     """
 
     def __init__(self, image_size=64, head: str = "mle", width: int = 32, dropout: float = 0.1,
-                 hidden: int = 256, pool: int = 2):
+                 hidden: int = 256, pool: int = 2, nll_beta: float = 0.0):
         super().__init__()
         if head not in HEADS:
             raise ValueError(f"head must be one of {HEADS}, got {head!r}")
@@ -113,10 +118,14 @@ class GravityNet(nn.Module):
                 raise ValueError(f"{name} must be an int >= {lo}, got {val!r}")
         if not 0.0 <= float(dropout) < 1.0:
             raise ValueError(f"dropout must be in [0, 1), got {dropout!r}")
+        if not 0.0 <= float(nll_beta) <= 1.0:
+            raise ValueError(f"nll_beta must be in [0, 1], got {nll_beta!r}")
+        if head != "mle" and float(nll_beta) != 0.0:
+            raise ValueError(f"nll_beta applies to head='mle' only, got nll_beta={nll_beta!r} with head={head!r}")
         self.image_size = hw
         self.head = head
         self.config = {"image_size": list(hw), "head": head, "width": int(width), "dropout": float(dropout),
-                       "hidden": int(hidden), "pool": int(pool)}
+                       "hidden": int(hidden), "pool": int(pool), "nll_beta": float(nll_beta)}
         chans = [3] + [int(width) * m for m in (1, 2, 4, 4, 8)]
         layers = []
         for cin, cout in zip(chans[:-1], chans[1:]):
@@ -154,7 +163,7 @@ class GravityNet(nn.Module):
         out = self(x)
         if self.head == "mle":
             mu, L = mle_outputs_to_mu_tril(out)
-            return mle_nll(mu, L, target)
+            return mle_nll(mu, L, target, beta=self.config["nll_beta"])
         return regression_loss(out, target)
 
     def num_parameters(self) -> int:
@@ -184,18 +193,25 @@ def mle_outputs_to_mu_tril(out: torch.Tensor):
     return mu, L
 
 
-def mle_nll(mu: torch.Tensor, L: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+def mle_nll(mu: torch.Tensor, L: torch.Tensor, target: torch.Tensor, beta: float = 0.0) -> torch.Tensor:
     """Mean of ``-MultivariateNormal(mu, scale_tril=L).log_prob(target)``, closed form.
 
-    ``0.5 |L^-1 (t - mu)|^2 + sum(log diag L) + 1.5 log(2 pi)``.
+    ``0.5 |L^-1 (t - mu)|^2 + sum(log diag L) + 1.5 log(2 pi)``. With ``beta > 0`` each term is
+    weighted by the detached ``det(S)^(beta/3) = exp(2 beta / 3 * sum(log diag L))`` (beta-NLL,
+    Seitzer et al. 2022, generalised to a full covariance through its geometric-mean variance).
     """
+    if not 0.0 <= float(beta) <= 1.0:
+        raise ValueError(f"beta must be in [0, 1], got {beta!r}")
     if mu.shape != target.shape or mu.ndim != 2 or mu.shape[1] != 3 or L.shape != (*mu.shape, 3):
         raise ValueError(f"mle_nll expects mu, target (N, 3) and L (N, 3, 3), got {tuple(mu.shape)}, "
                          f"{tuple(target.shape)}, {tuple(L.shape)}")
     r = (target - mu).unsqueeze(-1)
     z = torch.linalg.solve_triangular(L, r, upper=False).squeeze(-1)
     logdet = torch.log(torch.diagonal(L, dim1=-2, dim2=-1)).sum(-1)
-    return (0.5 * (z * z).sum(-1) + logdet + 1.5 * _LOG_2PI).mean()
+    nll = 0.5 * (z * z).sum(-1) + logdet + 1.5 * _LOG_2PI
+    if beta:
+        nll = torch.exp(2.0 * float(beta) / 3.0 * logdet).detach() * nll
+    return nll.mean()
 
 
 def regression_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:

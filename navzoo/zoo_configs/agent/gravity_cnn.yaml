@@ -6,6 +6,7 @@ model:                     # navzoo.estimators.attitude.gravity_net.GravityNet k
   width: 32
   hidden: 256
   dropout: 0.1
+  nll_beta: 0.0            # 0: the spec's NLL; > 0: beta-NLL (Seitzer et al. 2022), mle head only
 epochs: 30
 batch_size: 128
 learning_rate: 0.001       # from scratch; the paper fine-tunes an ImageNet VGG16 at 1e-5 / 1e-4
