@@ -91,6 +91,14 @@ def build_table(mle: list[dict], regression: list[dict], label: str = "") -> dic
     return rows
 
 
+def variant_label(run: dict) -> str:
+    """Row label of a variant run: its epochs, and its beta-NLL weight when it has one."""
+    from omegaconf import OmegaConf
+
+    beta = float(OmegaConf.load(Path(run["run_dir"]) / "config.yaml").agent.model.get("nll_beta", 0.0))
+    return f"{run['epochs']} epochs" + (f", beta-NLL {beta:g}" if beta else "")
+
+
 def _cell(values) -> str:
     v = [x for x in values if x is not None]
     if not v:
@@ -165,7 +173,7 @@ def main(argv: list[str] | None = None) -> int:
             continue
         for run in v_mle:
             run["rejection_curve"] = rejection_curve(run)
-        rows.update(build_table(v_mle, v_reg, label=f"{v_mle[0]['epochs']} epochs"))
+        rows.update(build_table(v_mle, v_reg, label=variant_label(v_mle[0])))
     out.mkdir(parents=True, exist_ok=True)
     (out / "attitude_static.json").write_text(json.dumps({"rows": rows, "paper": PAPER}, indent=1))
     text = markdown(rows, mle)

@@ -83,6 +83,18 @@ def test_static_table(gravity_runs, tmp_path):
     assert table.main(["--runs", str(variant), "--out", str(tmp_path / "v")]) == 0
     rows = json.loads((tmp_path / "v" / "attitude_static.json").read_text())["rows"]
     assert {"Regression [2 epochs]", "MLE with rejection [2 epochs]", "Regression"} <= set(rows)
+    # a beta-NLL variant (no regression twin) is labelled by its beta
+    from omegaconf import OmegaConf
+
+    shutil.copytree(variant / "gravity_mle", variant / "gravity_mle_beta")
+    for cfg_path in (variant / "gravity_mle_beta").glob("*/config.yaml"):
+        cfg = OmegaConf.load(cfg_path)
+        cfg.agent.model.nll_beta = 0.5
+        OmegaConf.save(cfg, cfg_path)
+    assert table.main(["--runs", str(variant), "--out", str(tmp_path / "b")]) == 0
+    rows = json.loads((tmp_path / "b" / "attitude_static.json").read_text())["rows"]
+    assert "MLE with rejection [2 epochs, beta-NLL 0.5]" in rows
+    assert "Regression [2 epochs, beta-NLL 0.5]" not in rows
 
 
 def test_mae_helpers():
