@@ -213,6 +213,21 @@ def test_spaces_layout_and_dtypes():
     assert default.observation_space["depth"].dtype == np.uint8 and default.observation_space["state"].shape == (17,)
 
 
+def test_observe_time_appends_the_budget_left():
+    env = gym.make("QuadDepthAvoid-v0", observe_time=True, max_steps=4)
+    assert env.observation_space["state"].shape == (18,)
+    assert env.unwrapped.state_layout[-1] == "time_left"
+    obs, _ = env.reset(seed=0, options={"course": open_course(goal=np.array([20.0, 0.0]), width=30.0)})
+    left = [obs["state"][-1]]
+    truncated = False
+    while not truncated:
+        obs, _, terminated, truncated, info = env.step(np.zeros(2))
+        assert not terminated
+        left.append(obs["state"][-1])
+    assert left == pytest.approx([1.0, 0.75, 0.5, 0.25, 0.0]) and info["timeout"]
+    assert "time_left" not in state_layout(gym.make("QuadDepthAvoid-v0").unwrapped.config)
+
+
 def test_goal_bearing_and_distance_in_state():
     env = gym.make("QuadDepthAvoid-v0")
     course = open_course(goal=np.array([5.0, 5.0]), width=30.0)

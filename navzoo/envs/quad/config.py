@@ -31,6 +31,7 @@ class QuadConfig:
     speed_scale: float = bounded(10.0, 0.1, 100.0, "m/s per paper speed unit")
     yaw_rate_max: float = bounded(math.pi / 4, 0.01, 10.0, "yaw-rate command range +- (rad/s)")
     climb_action: bool = flag(False, "add a third action: climb rate in +- climb_rate_max")
+    observe_time: bool = flag(False, "append the fraction of the step budget left to obs['state'] (Pardo et al. 2018)")
     climb_rate_max: float = bounded(0.5, 0.01, 5.0, "climb-rate command range +- (m/s) with climb_action")
     # flight
     altitude: float = bounded(1.5, 0.3, 10.0, "flight altitude held by the controller (m)")

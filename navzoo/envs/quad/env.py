@@ -38,7 +38,8 @@ def state_layout(config: QuadConfig) -> list[str]:
              "qx", "qy", "qz", "qw", "prev_speed_action", "prev_yaw_rate_action"]
     if config.climb_action:
         names.append("prev_climb_action")
-    return [*names, "goal_distance", "goal_bearing"]
+    names += ["goal_distance", "goal_bearing"]
+    return [*names, "time_left"] if config.observe_time else names
 
 
 class QuadDepthAvoidEnv(gym.Env):
@@ -82,6 +83,11 @@ class QuadDepthAvoidEnv(gym.Env):
       | 13-14 (15) | previous action | - |
       | -2 | horizontal goal distance | / 25 m |
       | -1 | goal bearing in the body yaw frame (left positive) | / pi |
+      | (last) | with ``observe_time=True``: fraction of ``max_steps`` left, 1 at reset | - |
+
+      The time-out ends the episode with a -200 penalty, so without ``time_left`` that
+      penalty depends on a step count the agent cannot see; ``observe_time`` makes the
+      state Markov again (Pardo et al. 2018, "Time limits in reinforcement learning").
 
       ``state_layout(config)`` lists the names.
 
@@ -326,6 +332,7 @@ class QuadDepthAvoidEnv(gym.Env):
             orn,
             self._prev_action,
             [self._goal_distance / DISTANCE_SCALE, self._goal_bearing(pos, orn) / math.pi],
+            [1.0 - self._steps / cfg.max_steps] if cfg.observe_time else [],
         ])
         obs = {"depth": self.camera.encode(measured), "state": np.clip(state, -1.0, 1.0).astype(np.float32)}
         return obs, d_min
