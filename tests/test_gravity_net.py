@@ -59,12 +59,18 @@ def random_tril(n, gen):
     return L
 
 
-def test_nll_equals_torch_log_prob():
-    gen = torch.Generator().manual_seed(0)
-    n = 64
+def random_case(n, gen):
+    """Unit means, Cholesky factors and unit targets for ``n`` samples, drawn in that order."""
     mu = torch.nn.functional.normalize(torch.randn(n, 3, generator=gen, dtype=torch.float64), dim=-1)
     L = random_tril(n, gen)
     target = torch.nn.functional.normalize(torch.randn(n, 3, generator=gen, dtype=torch.float64), dim=-1)
+    return mu, L, target
+
+
+def test_nll_equals_torch_log_prob():
+    gen = torch.Generator().manual_seed(0)
+    n = 64
+    mu, L, target = random_case(n, gen)
     ref = -MultivariateNormal(mu, scale_tril=L).log_prob(target).mean()
     assert mle_nll(mu, L, target).item() == pytest.approx(ref.item(), rel=1e-10)
     # and through the output decoding, with gradients
@@ -78,11 +84,8 @@ def test_nll_equals_torch_log_prob():
 
 
 def test_beta_nll_weights_by_detached_variance():
-    gen = torch.Generator().manual_seed(1)
     n = 32
-    mu = torch.nn.functional.normalize(torch.randn(n, 3, generator=gen, dtype=torch.float64), dim=-1)
-    L = random_tril(n, gen)
-    target = torch.nn.functional.normalize(torch.randn(n, 3, generator=gen, dtype=torch.float64), dim=-1)
+    mu, L, target = random_case(n, torch.Generator().manual_seed(1))
     assert mle_nll(mu, L, target, beta=0.0).item() == pytest.approx(mle_nll(mu, L, target).item(), rel=1e-12)
     per = -MultivariateNormal(mu, scale_tril=L).log_prob(target)
     w = torch.linalg.det(L @ L.transpose(-1, -2)) ** (0.5 / 3)
