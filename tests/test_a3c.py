@@ -19,9 +19,9 @@ from gymnasium import spaces
 import navzoo.envs  # noqa: F401  (registers the ids)
 from navzoo.agents.a3c.agent import A3C, GRUA3C, WorkerError
 from navzoo.agents.a3c.model import ActorCritic, observation_layout, to_tensor
-from navzoo.agents.a3c.returns import bootstrap_value, n_step_returns
+from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages, n_step_returns
 from navzoo.agents.a3c.shared_adam import SharedAdam
-from navzoo.agents.a3c.worker import learning_rate_at, run_update, scale_action
+from navzoo.agents.a3c.worker import learning_rate_at, run_update, scale_action, value_loss_sum
 from navzoo.callbacks.curriculum import CurriculumCallback, LevelCurriculum
 from navzoo.zoo.train_a3c import build_a3c_agent
 
@@ -81,8 +81,8 @@ class RecordingOptimizer:
         self.grads.append([p.grad.clone() for p in self.params])
 
 
-def _value_loss(model, env_factory, rewards, terminated):
-    """0.5 sum (R_t - V(s_t))^2 computed by hand for a CountingEnv rollout from its start."""
+def _rollout_values(model, env_factory, rewards, terminated):
+    """V(s_t) along a CountingEnv rollout from its start and the bootstrap value after it."""
     env = env_factory()
     obs, _ = env.reset()
     h = model.initial_state()
@@ -95,8 +95,14 @@ def _value_loss(model, env_factory, rewards, terminated):
         observations.append(obs)
     with torch.no_grad():
         last = 0.0 if terminated else float(model(None, torch.as_tensor(obs)[None], h)[2][0])
+    return np.array(values), last
+
+
+def _value_loss(model, env_factory, rewards, terminated):
+    """0.5 sum (R_t - V(s_t))^2 computed by hand for a CountingEnv rollout from its start."""
+    values, last = _rollout_values(model, env_factory, rewards, terminated)
     returns = n_step_returns(rewards, last, HP["gamma"])
-    return 0.5 * float(((returns - np.array(values)) ** 2).sum())
+    return 0.5 * float(((returns - values) ** 2).sum())
 
 
 @pytest.mark.parametrize("kwargs, terminated", [({"terminate_at": 3}, True),
@@ -117,6 +123,47 @@ def test_rollout_bootstraps_only_on_truncation(kwargs, terminated):
     *_, losses = run_update(local, shared, RecordingOptimizer(shared.parameters()), env, obs, local.initial_state(),
                             scaled)
     assert losses[1] == pytest.approx(_value_loss(shared, env_factory, [0.5, 0.5, 0.5], terminated), rel=1e-5)
+
+
+def test_gae_advantages_by_hand():
+    rewards, values, boot, gamma = [1.0, 0.5, -2.0], [0.3, 0.1, 0.7], 0.4, 0.9
+    deltas = [1.0 + 0.9 * 0.1 - 0.3, 0.5 + 0.9 * 0.7 - 0.1, -2.0 + 0.9 * 0.4 - 0.7]
+    np.testing.assert_allclose(gae_advantages(rewards, values, boot, gamma, 0.0), deltas)  # one-step TD errors
+    np.testing.assert_allclose(gae_advantages(rewards, values, boot, gamma, 0.5),
+                               [deltas[0] + 0.45 * deltas[1] + 0.45 ** 2 * deltas[2], deltas[1] + 0.45 * deltas[2],
+                                deltas[2]])
+    np.testing.assert_allclose(gae_advantages(rewards, values, boot, gamma, 1.0),
+                               n_step_returns(rewards, boot, gamma) - np.array(values))  # lambda 1: plain n-step
+    with pytest.raises(ValueError, match="gae_lambda"):
+        gae_advantages(rewards, values, boot, gamma, 1.5)
+    with pytest.raises(ValueError, match="values"):
+        gae_advantages(rewards, values[:2], boot, gamma, 0.5)
+
+
+def test_value_loss_kinds():
+    values, returns = torch.zeros(3), torch.tensor([0.5, -3.0, 10.0])
+    assert float(value_loss_sum(values, returns, "mse")) == pytest.approx(0.5 * (0.25 + 9 + 100))
+    assert float(value_loss_sum(values, returns, "huber")) == pytest.approx(0.5 * 0.25 + 2.5 + 9.5)  # linear past 1
+    with pytest.raises(ValueError, match="value_loss='l1'"):
+        value_loss_sum(values, returns, "l1")
+
+
+@pytest.mark.parametrize("lam", [0.0, 0.5])
+def test_rollout_with_gae_and_huber_trains_the_critic_on_td_lambda_targets(lam):
+    env_factory = functools.partial(CountingEnv, terminate_at=None, truncate_at=3)
+    torch.manual_seed(0)
+    shared = ActorCritic(env_factory().observation_space, env_factory().action_space, recurrent=False)
+    local = ActorCritic(env_factory().observation_space, env_factory().action_space, recurrent=False)
+    env = env_factory()
+    obs, _ = env.reset()
+    rewards = [20.0, 20.0, 20.0]  # reward_scale 20: errors past the Huber knee
+    hp = {**HP, "reward_scale": 20.0, "gae_lambda": lam, "value_loss": "huber"}
+    *_, losses = run_update(local, shared, RecordingOptimizer(shared.parameters()), env, obs, local.initial_state(), hp)
+    values, last = _rollout_values(shared, env_factory, rewards, terminated=False)
+    targets = gae_advantages(rewards, values, last, HP["gamma"], lam) + values
+    expected = float(torch.nn.functional.smooth_l1_loss(torch.as_tensor(values), torch.as_tensor(targets),
+                                                        reduction="sum"))
+    assert np.abs(targets - values).min() > 1.0 and losses[1] == pytest.approx(expected, rel=1e-5)
 
 
 def test_local_gradients_do_not_accumulate():
@@ -247,7 +294,7 @@ def test_ctrl_c_writes_a_checkpoint_and_exits(tmp_path):
 
 
 @pytest.mark.parametrize("kwargs", [{"n_workers": 0}, {"n_steps": 0}, {"gamma": 2.0}, {"max_grad_norm": 0.0},
-                                    {"reward_scale": 0.0}])
+                                    {"reward_scale": 0.0}, {"gae_lambda": 1.5}, {"value_loss": "l1"}])
 def test_bad_hyper_parameters_raise(kwargs):
     with pytest.raises(ValueError):
         GRUA3C(functools.partial(counting_env), **kwargs)

@@ -38,7 +38,7 @@ from tqdm import tqdm
 
 from navzoo.agents.a3c.model import ActorCritic, to_tensor
 from navzoo.agents.a3c.shared_adam import SharedAdam
-from navzoo.agents.a3c.worker import LR_SCHEDULES, evaluator_main, make_env, scale_action, worker_main
+from navzoo.agents.a3c.worker import LR_SCHEDULES, VALUE_LOSSES, evaluator_main, make_env, scale_action, worker_main
 from navzoo.callbacks.curriculum import LevelCurriculum
 
 __all__ = ["GRUA3C", "A3C", "WorkerError"]
@@ -86,7 +86,8 @@ class GRUA3C:
 
     def __init__(self, env, n_workers: int = 2, n_steps: int = 5, gamma: float = 0.99, learning_rate: float = 1e-4,
                  entropy_coef: float = 0.01, value_coef: float = 0.5, max_grad_norm: float = 40.0,
-                 reward_scale: float = 1.0, lr_schedule: str = "constant",
+                 reward_scale: float = 1.0, lr_schedule: str = "constant", gae_lambda: float = 1.0,
+                 value_loss: str = "mse",
                  hidden_size: int = 256, recurrent: bool | None = None, init_log_std: float = -0.5,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
@@ -103,6 +104,10 @@ class GRUA3C:
             raise ValueError(f"reward_scale={reward_scale!r} must be positive")
         if lr_schedule not in LR_SCHEDULES:
             raise ValueError(f"lr_schedule={lr_schedule!r} must be one of {list(LR_SCHEDULES)}")
+        if not 0.0 <= gae_lambda <= 1.0:
+            raise ValueError(f"gae_lambda={gae_lambda!r} must lie in [0, 1]")
+        if value_loss not in VALUE_LOSSES:
+            raise ValueError(f"value_loss={value_loss!r} must be one of {list(VALUE_LOSSES)}")
         self.env_spec = _env_spec(env)
         probe = make_env(self.env_spec)
         self.observation_space, self.action_space = probe.observation_space, probe.action_space
@@ -111,7 +116,8 @@ class GRUA3C:
                              "hidden_size": int(hidden_size), "init_log_std": float(init_log_std)}
         self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
                    "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
-                   "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule), "seed": int(seed)}
+                   "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule),
+                   "gae_lambda": float(gae_lambda), "value_loss": str(value_loss), "seed": int(seed)}
         self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
         self.curriculum = curriculum
         self.level = level if curriculum is None else curriculum.level

@@ -7,7 +7,9 @@ truncation, 0 on termination), and the loss
 
     L = -sum log pi(a_t|s_t) A_t - entropy_coef sum H_t + value_coef sum (R_t - V(s_t))^2 / 2
 
-with A_t = R_t - V(s_t) detached and the rewards multiplied by ``reward_scale`` (the quad's
+with A_t = R_t - V(s_t) detached (or, with ``gae_lambda`` < 1, the GAE advantage and its
+TD(lambda) target R_t = A_t + V(s_t)), the squared error optionally a Huber loss
+(``value_loss="huber"``), and the rewards multiplied by ``reward_scale`` (the quad's
 +-200 terms would otherwise make the critic's gradient swamp the policy's under clipping).
 The local gradients, clipped to ``max_grad_norm``, are handed to the shared parameters
 and the shared Adam steps them (hogwild: no lock), at the learning rate of
@@ -34,11 +36,11 @@ import torch
 from torch.distributions import Normal
 
 from navzoo.agents.a3c.model import ActorCritic, to_tensor
-from navzoo.agents.a3c.returns import bootstrap_value, n_step_returns
+from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages, n_step_returns
 from navzoo.callbacks.milestones import play_episodes
 
 __all__ = ["make_env", "worker_main", "evaluator_main", "run_update", "set_env_level", "scale_action",
-           "evaluate_policy", "learning_rate_at", "LR_SCHEDULES"]
+           "evaluate_policy", "learning_rate_at", "LR_SCHEDULES", "VALUE_LOSSES", "value_loss_sum"]
 
 LR_SCHEDULES = ("constant", "linear")
 
@@ -94,6 +96,19 @@ def _quiet_child() -> None:
     torch.set_num_threads(1)
 
 
+VALUE_LOSSES = ("mse", "huber")
+
+
+def value_loss_sum(values: torch.Tensor, returns: torch.Tensor, kind: str) -> torch.Tensor:
+    """Critic loss summed over a rollout: ``mse`` sum (R - V)^2 / 2, or ``huber`` (the same
+    inside |R - V| <= 1, linear outside, so one surprising -200 cannot swamp the shared trunk)."""
+    if kind == "mse":
+        return 0.5 * (returns - values).pow(2).sum()
+    if kind == "huber":
+        return torch.nn.functional.smooth_l1_loss(values, returns, reduction="sum", beta=1.0)
+    raise ValueError(f"value_loss={kind!r} must be one of {list(VALUE_LOSSES)}")
+
+
 def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hidden, hp: dict):
     """One n-step rollout and update.
 
@@ -123,12 +138,19 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
             image, vector = to_tensor(local.layout, obs, batched=False)
             last_value = float(local(image, vector, hidden)[2][0])
     scale = hp.get("reward_scale", 1.0)  # the critic learns scaled returns; reported rewards stay unscaled
-    returns = torch.as_tensor(n_step_returns([scale * r for r in rewards], bootstrap_value(terminated, last_value),
-                                             hp["gamma"]), dtype=torch.float32)
+    scaled = [scale * r for r in rewards]
+    bootstrap = bootstrap_value(terminated, last_value)
     values_t = torch.stack(values)
-    advantages = returns - values_t
-    policy_loss = -(torch.stack(log_probs) * advantages.detach()).sum()
-    value_loss = 0.5 * advantages.pow(2).sum()
+    lam = hp.get("gae_lambda", 1.0)
+    if lam == 1.0:
+        returns = torch.as_tensor(n_step_returns(scaled, bootstrap, hp["gamma"]), dtype=torch.float32)
+        policy_advantages = (returns - values_t).detach()
+    else:
+        gae = gae_advantages(scaled, values_t.detach().numpy(), bootstrap, hp["gamma"], lam)
+        policy_advantages = torch.as_tensor(gae, dtype=torch.float32)
+        returns = policy_advantages + values_t.detach()  # the TD(lambda) target
+    policy_loss = -(torch.stack(log_probs) * policy_advantages).sum()
+    value_loss = value_loss_sum(values_t, returns, hp.get("value_loss", "mse"))
     entropy = torch.stack(entropies).sum()
     loss = policy_loss + hp["value_coef"] * value_loss - hp["entropy_coef"] * entropy
     local.zero_grad(set_to_none=True)

@@ -13,6 +13,8 @@ model:
   value_coef: 0.5
   max_grad_norm: 40.0
   reward_scale: 0.01      # the critic learns returns / 100 (rewards of +-200)
+  gae_lambda: 1.0         # 1: plain n-step advantages (Mnih et al. 2016); < 1: GAE (Schulman et al. 2016)
+  value_loss: mse         # or huber: linear beyond |R - V| = 1 (scaled units)
   hidden_size: 256
   init_log_std: -0.5
   checkpoint_every: 250   # episodes
