@@ -92,11 +92,13 @@ def build_table(mle: list[dict], regression: list[dict], label: str = "") -> dic
 
 
 def variant_label(run: dict) -> str:
-    """Row label of a variant run: its epochs, and its beta-NLL weight when it has one."""
+    """Row label of a variant run: its epochs, and its beta-NLL weight or faithful training when it has one."""
     from omegaconf import OmegaConf
 
-    beta = float(OmegaConf.load(Path(run["run_dir"]) / "config.yaml").agent.model.get("nll_beta", 0.0))
-    return f"{run['epochs']} epochs" + (f", beta-NLL {beta:g}" if beta else "")
+    model = OmegaConf.load(Path(run["run_dir"]) / "config.yaml").agent.model
+    beta = float(model.get("nll_beta", 0.0))
+    return (f"{run['epochs']} epochs" + (f", beta-NLL {beta:g}" if beta else "")
+            + (", faithful" if model.get("faithful", False) else ""))
 
 
 def _cell(values) -> str:

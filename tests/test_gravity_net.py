@@ -278,6 +278,32 @@ def test_corrupt_and_foreign_checkpoints_raise(tmp_path):
         save_checkpoint(tmp_path / "x.pt", tiny(), extra={"a": np.zeros(2)})
 
 
+def test_faithful_loss_fits_the_mean_by_mse_and_keeps_the_covariance_off_the_trunk():
+    images, target = horizon_batch(6)
+    x = to_tensor(images)
+    target = torch.as_tensor(target, dtype=torch.float32)
+    model = tiny(faithful=True)
+    model.eval()  # no dropout: the two passes below see the same features
+    model.zero_grad()
+    model.loss(x, target).backward()
+    trunk_grad = [p.grad.clone() for p in model.features.parameters()]
+    last_grad = model.fc[-1].weight.grad.clone()
+    assert last_grad[3:].abs().sum() > 0  # the covariance rows are trained
+    model.zero_grad()
+    regression_loss(model(x)[:, :3], target).backward()  # the mean's MSE alone
+    for g_faithful, g_mse in zip(trunk_grad, [p.grad for p in model.features.parameters()]):
+        torch.testing.assert_close(g_faithful, g_mse)  # the NLL adds nothing to the trunk
+    torch.testing.assert_close(last_grad[:3], model.fc[-1].weight.grad[:3])  # nor to the mean rows
+    mu, L = model.decode(model(x))
+    with torch.no_grad():
+        expected = regression_loss(model(x)[:, :3], target) + mle_nll(mu, L, target)
+    torch.testing.assert_close(model.loss(x, target).detach(), expected)
+    with pytest.raises(ValueError, match="faithful"):
+        GravityNet(head="regression", faithful=True)
+    with pytest.raises(ValueError, match="faithful"):
+        GravityNet(faithful="yes")
+
+
 def test_bad_inputs_name_the_value():
     with pytest.raises(ValueError, match="'cnn'"):
         GravityNet(head="cnn")

@@ -95,6 +95,15 @@ def test_static_table(gravity_runs, tmp_path):
     rows = json.loads((tmp_path / "b" / "attitude_static.json").read_text())["rows"]
     assert "MLE with rejection [2 epochs, beta-NLL 0.5]" in rows
     assert "Regression [2 epochs, beta-NLL 0.5]" not in rows
+    shutil.rmtree(variant / "gravity_mle_beta")
+    shutil.copytree(variant / "gravity_mle", variant / "gravity_mle_faithful")
+    for cfg_path in (variant / "gravity_mle_faithful").glob("*/config.yaml"):
+        cfg = OmegaConf.load(cfg_path)
+        cfg.agent.model.faithful = True
+        OmegaConf.save(cfg, cfg_path)
+    assert table.main(["--runs", str(variant), "--out", str(tmp_path / "f")]) == 0
+    rows = json.loads((tmp_path / "f" / "attitude_static.json").read_text())["rows"]
+    assert "MLE with rejection [2 epochs, faithful]" in rows
 
 
 def test_mae_helpers():

@@ -25,6 +25,11 @@ Heads
   not lose their pull on the mean (plain NLL scales the mean's gradient by ``S^-1``, which
   starves exactly the hard frames). ``b = 0`` (default) is the spec's plain NLL, ``b = 1``
   gives the mean an MSE-like gradient while the covariance is still fitted.
+  ``faithful=True`` is the "faithful heteroscedastic regression" of Stirn et al. (AISTATS
+  2023): the mean outputs ``o[0:3]`` are trained by the regression head's MSE, and the
+  covariance by the NLL with the mean detached and the covariance outputs computed from
+  detached penultimate features, so the covariance cannot pull the mean or the shared trunk.
+  The mean is then as good as a regression network's, and rejection still uses ``S``.
 * ``head="regression"`` (the paper's baseline): 3 raw outputs, loss :func:`regression_loss` = MSE
   between the **raw** outputs and the unit label (the network learns unit-length outputs);
   :func:`predict` returns the outputs L2-normalised, and no covariance.
@@ -108,7 +113,7 @@ class GravityNet(nn.Module):
     """
 
     def __init__(self, image_size=64, head: str = "mle", width: int = 32, dropout: float = 0.1,
-                 hidden: int = 256, pool: int = 2, nll_beta: float = 0.0):
+                 hidden: int = 256, pool: int = 2, nll_beta: float = 0.0, faithful: bool = False):
         super().__init__()
         if head not in HEADS:
             raise ValueError(f"head must be one of {HEADS}, got {head!r}")
@@ -122,10 +127,15 @@ class GravityNet(nn.Module):
             raise ValueError(f"nll_beta must be in [0, 1], got {nll_beta!r}")
         if head != "mle" and float(nll_beta) != 0.0:
             raise ValueError(f"nll_beta applies to head='mle' only, got nll_beta={nll_beta!r} with head={head!r}")
+        if not isinstance(faithful, (bool, np.bool_)):
+            raise ValueError(f"faithful must be a bool, got {faithful!r}")
+        if faithful and (head != "mle" or float(nll_beta) != 0.0):
+            raise ValueError(f"faithful=True needs head='mle' and nll_beta=0, got head={head!r}, nll_beta={nll_beta!r}")
         self.image_size = hw
         self.head = head
         self.config = {"image_size": list(hw), "head": head, "width": int(width), "dropout": float(dropout),
-                       "hidden": int(hidden), "pool": int(pool), "nll_beta": float(nll_beta)}
+                       "hidden": int(hidden), "pool": int(pool), "nll_beta": float(nll_beta),
+                       "faithful": bool(faithful)}
         chans = [3] + [int(width) * m for m in (1, 2, 4, 4, 8)]
         layers = []
         for cin, cout in zip(chans[:-1], chans[1:]):
@@ -160,11 +170,24 @@ class GravityNet(nn.Module):
 
     def loss(self, x: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         """Training loss of the head on a normalised batch ``x`` and unit labels ``target`` (N, 3)."""
+        if self.config.get("faithful"):
+            return self._faithful_loss(x, target)
         out = self(x)
         if self.head == "mle":
             mu, L = mle_outputs_to_mu_tril(out)
             return mle_nll(mu, L, target, beta=self.config["nll_beta"])
         return regression_loss(out, target)
+
+    def _faithful_loss(self, x: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        """MSE on the raw mean outputs + NLL of the covariance with mean and trunk detached."""
+        if x.ndim != 4 or x.shape[1] != 3 or tuple(x.shape[2:]) != self.image_size:
+            raise ValueError(f"expected input N x 3 x {self.image_size[0]} x {self.image_size[1]}, "
+                             f"got shape {tuple(x.shape)}")
+        h = self.fc[:-1](self.pool(self.features(x)))
+        mean_out = self.fc[-1](h)[:, :3]
+        cov_out = self.fc[-1](h.detach())[:, 3:]
+        mu, L = mle_outputs_to_mu_tril(torch.cat([mean_out.detach(), cov_out], dim=1))
+        return regression_loss(mean_out, target) + mle_nll(mu, L, target)
 
     def num_parameters(self) -> int:
         return sum(p.numel() for p in self.parameters())

@@ -7,6 +7,7 @@ model:                     # navzoo.estimators.attitude.gravity_net.GravityNet k
   hidden: 256
   dropout: 0.1
   nll_beta: 0.0            # 0: the spec's NLL; > 0: beta-NLL (Seitzer et al. 2022), mle head only
+  faithful: false          # true: mean by MSE, covariance by NLL on detached features (Stirn et al. 2023)
 epochs: 30
 batch_size: 128
 learning_rate: 0.001       # from scratch; the paper fine-tunes an ImageNet VGG16 at 1e-5 / 1e-4
