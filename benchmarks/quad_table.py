@@ -32,7 +32,7 @@ SUITE = "quad_top_level"
 ORDER = ["quad_a3c", "quad_gru_a3c", "quad_gru_a3c_cl", "quad_a3c_n20", "quad_gru_a3c_n20", "quad_gru_a3c_cl_n20",
          "quad_gru_a3c_cl_n20_constant", "quad_gru_a3c_n20_clip", "quad_gru_a3c_cl_n20_clip",
          "quad_a3c_n20_time", "quad_gru_a3c_n20_time", "quad_gru_a3c_cl_n20_time",
-         "quad_gru_a3c_cl_n20_huber", "quad_gru_a3c_cl_n20_gae",
+         "quad_gru_a3c_cl_n20_huber", "quad_gru_a3c_cl_n20_gae", "quad_gru_a3c_cl_n20_std",
          "quad_a2c", "quad_recurrent_ppo"]
 
 
