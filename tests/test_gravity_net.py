@@ -283,21 +283,26 @@ def test_faithful_loss_fits_the_mean_by_mse_and_keeps_the_covariance_off_the_tru
     x = to_tensor(images)
     target = torch.as_tensor(target, dtype=torch.float32)
     model = tiny(faithful=True)
-    model.eval()  # no dropout: the two passes below see the same features
+    model.eval()  # no dropout: the passes below see the same features
+    assert model(x).shape == (6, 9)
     model.zero_grad()
     model.loss(x, target).backward()
     trunk_grad = [p.grad.clone() for p in model.features.parameters()]
-    last_grad = model.fc[-1].weight.grad.clone()
-    assert last_grad[3:].abs().sum() > 0  # the covariance rows are trained
+    mean_grad = model.fc[-1].weight.grad.clone()
+    assert model.cov_head.weight.grad.abs().sum() > 0  # the covariance head is trained
     model.zero_grad()
     regression_loss(model(x)[:, :3], target).backward()  # the mean's MSE alone
     for g_faithful, g_mse in zip(trunk_grad, [p.grad for p in model.features.parameters()]):
         torch.testing.assert_close(g_faithful, g_mse)  # the NLL adds nothing to the trunk
-    torch.testing.assert_close(last_grad[:3], model.fc[-1].weight.grad[:3])  # nor to the mean rows
+    torch.testing.assert_close(mean_grad, model.fc[-1].weight.grad)  # nor to the mean head
     mu, L = model.decode(model(x))
     with torch.no_grad():
         expected = regression_loss(model(x)[:, :3], target) + mle_nll(mu, L, target)
     torch.testing.assert_close(model.loss(x, target).detach(), expected)
+    mean_group, cov_group = model.clip_groups()  # clipped apart; together they are every parameter
+    assert {id(p) for p in cov_group} == {id(p) for p in model.cov_head.parameters()}
+    assert len(mean_group) + len(cov_group) == len(list(model.parameters()))
+    assert len(tiny().clip_groups()) == 1
     with pytest.raises(ValueError, match="faithful"):
         GravityNet(head="regression", faithful=True)
     with pytest.raises(ValueError, match="faithful"):

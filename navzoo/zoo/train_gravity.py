@@ -157,7 +157,8 @@ def run_gravity_training(cfg: DictConfig) -> dict:
             loss = model.loss(x, y)
             opt.zero_grad(set_to_none=True)
             loss.backward()
-            torch.nn.utils.clip_grad_norm_(model.parameters(), float(agent.max_grad_norm))
+            for group in model.clip_groups():
+                torch.nn.utils.clip_grad_norm_(group, float(agent.max_grad_norm))
             opt.step()
             losses.append(loss.item())
         sched.step()

@@ -28,8 +28,10 @@ Heads
   ``faithful=True`` is the "faithful heteroscedastic regression" of Stirn et al. (AISTATS
   2023): the mean outputs ``o[0:3]`` are trained by the regression head's MSE, and the
   covariance by the NLL with the mean detached and the covariance outputs computed from
-  detached penultimate features, so the covariance cannot pull the mean or the shared trunk.
-  The mean is then as good as a regression network's, and rejection still uses ``S``.
+  detached penultimate features by a head of its own (``cov_head``), so the covariance cannot
+  pull the mean or the shared trunk; :meth:`GravityNet.clip_groups` clips the two heads'
+  gradients separately. The mean is then trained like a regression network's, and rejection
+  still uses ``S``.
 * ``head="regression"`` (the paper's baseline): 3 raw outputs, loss :func:`regression_loss` = MSE
   between the **raw** outputs and the unit label (the network learns unit-length outputs);
   :func:`predict` returns the outputs L2-normalised, and no covariance.
@@ -143,7 +145,7 @@ class GravityNet(nn.Module):
                        nn.ReLU(inplace=True)]
         self.features = nn.Sequential(*layers)
         self.pool = nn.AdaptiveAvgPool2d(int(pool))
-        n_out = 9 if head == "mle" else 3
+        n_out = 9 if head == "mle" and not faithful else 3
         h1, h2 = int(hidden), int(hidden) // 2
         self.fc = nn.Sequential(
             nn.Flatten(), nn.Linear(chans[-1] * int(pool) ** 2, h1), nn.ReLU(inplace=True), nn.Dropout(dropout),
@@ -153,14 +155,35 @@ class GravityNet(nn.Module):
         with torch.no_grad():
             last.bias.zero_()
             last.bias[2] = -1.0  # start at the level down vector (0, 0, -1)
-            if head == "mle":
+            if n_out == 9:
                 last.bias[[3, 5, 8]] = -1.0  # sigma ~ 0.37 on each diagonal
+        if faithful:  # the Cholesky outputs o[3:9] get a head of their own (own gradient clipping)
+            self.cov_head = nn.Linear(h2, 6)
+            nn.init.normal_(self.cov_head.weight, std=0.01)
+            with torch.no_grad():
+                self.cov_head.bias.zero_()
+                self.cov_head.bias[[0, 2, 5]] = -1.0
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
+    def _check_input(self, x: torch.Tensor) -> None:
         if x.ndim != 4 or x.shape[1] != 3 or tuple(x.shape[2:]) != self.image_size:
             raise ValueError(f"expected input N x 3 x {self.image_size[0]} x {self.image_size[1]}, "
                              f"got shape {tuple(x.shape)}")
-        return self.fc(self.pool(self.features(x)))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        self._check_input(x)
+        if not self.config["faithful"]:
+            return self.fc(self.pool(self.features(x)))
+        h = self.fc[:-1](self.pool(self.features(x)))
+        return torch.cat([self.fc[-1](h), self.cov_head(h)], dim=1)
+
+    def clip_groups(self) -> list[list[nn.Parameter]]:
+        """Parameter groups whose gradients are clipped separately: all of them in one group,
+        or, with ``faithful``, the covariance head apart (its NLL gradient is ~1000x the
+        mean's MSE gradient, and one shared clip would starve the mean)."""
+        if not self.config["faithful"]:
+            return [list(self.parameters())]
+        cov = {id(p) for p in self.cov_head.parameters()}
+        return [[p for p in self.parameters() if id(p) not in cov], list(self.cov_head.parameters())]
 
     def decode(self, out: torch.Tensor):
         """Raw outputs -> ``(mu (N, 3) unit, L (N, 3, 3))`` for mle, ``(unit g, None)`` for regression."""
@@ -180,12 +203,10 @@ class GravityNet(nn.Module):
 
     def _faithful_loss(self, x: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         """MSE on the raw mean outputs + NLL of the covariance with mean and trunk detached."""
-        if x.ndim != 4 or x.shape[1] != 3 or tuple(x.shape[2:]) != self.image_size:
-            raise ValueError(f"expected input N x 3 x {self.image_size[0]} x {self.image_size[1]}, "
-                             f"got shape {tuple(x.shape)}")
+        self._check_input(x)
         h = self.fc[:-1](self.pool(self.features(x)))
-        mean_out = self.fc[-1](h)[:, :3]
-        cov_out = self.fc[-1](h.detach())[:, 3:]
+        mean_out = self.fc[-1](h)
+        cov_out = self.cov_head(h.detach())
         mu, L = mle_outputs_to_mu_tril(torch.cat([mean_out.detach(), cov_out], dim=1))
         return regression_loss(mean_out, target) + mle_nll(mu, L, target)
 
