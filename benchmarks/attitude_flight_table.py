@@ -8,9 +8,9 @@ and runs each method on the same recording:
   (navzoo.estimators.attitude.fusion), Madgwick and Mahony (the ahrs library).
 
 All filters start at the true initial attitude (hovering at the route's start). The
-CNNs are the trained checkpoints of ``gravity_regression`` / ``gravity_mle`` (default: the
-shipped seed-0 ones in ``benchmarks/checkpoints``; their R and rejection threshold come
-from the validation split). The fixed R of DGSphere and of the
+CNNs are the trained checkpoints of ``gravity_regression`` / ``gravity_mle_faithful``
+(default: the shipped seed-0 ones in ``benchmarks/checkpoints``; ``--mle`` takes the plain
+``gravity_mle`` one; their R and rejection threshold come from the validation split). The fixed R of DGSphere and of the
 accelerometer (Gyro+Acc) are measured on a separate calibration flight (seed 4,000,000),
 never on the evaluation flights.
 Writes ``benchmarks/results/attitude_flight.json`` / ``.md`` and
@@ -156,8 +156,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--flights", type=int, default=3)
     ap.add_argument("--duration", type=float, default=180.0, help="seconds per flight")
-    ap.add_argument("--mle", default="benchmarks/checkpoints/gravity_mle/final_model.pt",
-                    help="MLE checkpoint (default: the shipped seed-0 one; or runs/gravity_mle/S/final_model.pt)")
+    ap.add_argument("--mle", default="benchmarks/checkpoints/gravity_mle_faithful/final_model.pt",
+                    help="MLE checkpoint (default: the shipped faithful seed-0 one; or runs/gravity_mle/S/...)")
     ap.add_argument("--regression", default="benchmarks/checkpoints/gravity_regression/final_model.pt")
     ap.add_argument("--val", default="data/gravity/64px/val", help="validation split (for old checkpoints)")
     ap.add_argument("--out", default="benchmarks/results")
