@@ -241,9 +241,9 @@ def test_calibration_bad_inputs():
         calibrate_covariance_scale(mu, np.zeros((1, 3, 3)), mu, method="full")
 
 
-@pytest.mark.parametrize("head", ["mle", "regression"])
+@pytest.mark.parametrize("head", ["mle", "regression", "faithful"])
 def test_save_load_round_trip(tmp_path, head):
-    m = tiny(head)
+    m = tiny(head) if head != "faithful" else tiny("mle", faithful=True)
     imgs, _ = horizon_batch(4)
     m.train()
     m(to_tensor(imgs))  # move BatchNorm running statistics off their defaults

@@ -193,7 +193,7 @@ class GravityNet(nn.Module):
 
     def loss(self, x: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         """Training loss of the head on a normalised batch ``x`` and unit labels ``target`` (N, 3)."""
-        if self.config.get("faithful"):
+        if self.config["faithful"]:
             return self._faithful_loss(x, target)
         out = self(x)
         if self.head == "mle":
