@@ -36,7 +36,7 @@ import torch
 from torch.distributions import Normal
 
 from navzoo.agents.a3c.model import ActorCritic, to_tensor
-from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages, n_step_returns
+from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages
 from navzoo.callbacks.milestones import play_episodes
 
 __all__ = ["make_env", "worker_main", "evaluator_main", "run_update", "set_env_level", "scale_action",
@@ -141,14 +141,10 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     scaled = [scale * r for r in rewards]
     bootstrap = bootstrap_value(terminated, last_value)
     values_t = torch.stack(values)
-    lam = hp.get("gae_lambda", 1.0)
-    if lam == 1.0:
-        returns = torch.as_tensor(n_step_returns(scaled, bootstrap, hp["gamma"]), dtype=torch.float32)
-        policy_advantages = (returns - values_t).detach()
-    else:
-        gae = gae_advantages(scaled, values_t.detach().numpy(), bootstrap, hp["gamma"], lam)
-        policy_advantages = torch.as_tensor(gae, dtype=torch.float32)
-        returns = policy_advantages + values_t.detach()  # the TD(lambda) target
+    # lambda = 1 (default): A_t = R_t - V(s_t) with the n-step return R_t (returns.py)
+    gae = gae_advantages(scaled, values_t.detach().numpy(), bootstrap, hp["gamma"], hp.get("gae_lambda", 1.0))
+    policy_advantages = torch.as_tensor(gae, dtype=torch.float32)
+    returns = policy_advantages + values_t.detach()  # the n-step / TD(lambda) target
     policy_loss = -(torch.stack(log_probs) * policy_advantages).sum()
     value_loss = value_loss_sum(values_t, returns, hp.get("value_loss", "mse"))
     entropy = torch.stack(entropies).sum()

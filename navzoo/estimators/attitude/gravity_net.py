@@ -173,8 +173,12 @@ class GravityNet(nn.Module):
         self._check_input(x)
         if not self.config["faithful"]:
             return self.fc(self.pool(self.features(x)))
-        h = self.fc[:-1](self.pool(self.features(x)))
+        h = self._penultimate(x)
         return torch.cat([self.fc[-1](h), self.cov_head(h)], dim=1)
+
+    def _penultimate(self, x: torch.Tensor) -> torch.Tensor:
+        """Features entering the last FC layer (and, with ``faithful``, the covariance head)."""
+        return self.fc[:-1](self.pool(self.features(x)))
 
     def clip_groups(self) -> list[list[nn.Parameter]]:
         """Parameter groups whose gradients are clipped separately: all of them in one group,
@@ -204,7 +208,7 @@ class GravityNet(nn.Module):
     def _faithful_loss(self, x: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         """MSE on the raw mean outputs + NLL of the covariance with mean and trunk detached."""
         self._check_input(x)
-        h = self.fc[:-1](self.pool(self.features(x)))
+        h = self._penultimate(x)
         mean_out = self.fc[-1](h)
         cov_out = self.cov_head(h.detach())
         mu, L = mle_outputs_to_mu_tril(torch.cat([mean_out.detach(), cov_out], dim=1))
