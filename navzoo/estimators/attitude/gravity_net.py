@@ -171,10 +171,9 @@ class GravityNet(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         self._check_input(x)
-        if not self.config["faithful"]:
-            return self.fc(self.pool(self.features(x)))
         h = self._penultimate(x)
-        return torch.cat([self.fc[-1](h), self.cov_head(h)], dim=1)
+        out = self.fc[-1](h)
+        return torch.cat([out, self.cov_head(h)], dim=1) if self.config["faithful"] else out
 
     def _penultimate(self, x: torch.Tensor) -> torch.Tensor:
         """Features entering the last FC layer (and, with ``faithful``, the covariance head)."""
