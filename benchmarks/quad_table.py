@@ -12,8 +12,12 @@ from 5,000,000, never used in training) and writes
   over seeds with a 95 % Wilson interval and the number of seeds;
 * ``benchmarks/results/quad_top_level_curve.png``: success vs training episodes.
 
-    python benchmarks/quad_table.py                       # runs/quad_*/<seed>/evaluations.json
+    python benchmarks/quad_table.py                       # every finished runs/quad_*/<seed>
     python benchmarks/quad_table.py --runs runs/quad_gru_a3c_cl/0 runs/quad_a3c/0
+
+Without ``--runs`` only finished runs are tabled: a run whose evaluations stop short of
+its config's last milestone (stopped, or still training) is listed as skipped, so a
+stopped run never enters the table as if it had ended there. Named runs are all tabled.
 """
 
 from __future__ import annotations
@@ -52,6 +56,15 @@ def load_run(run: Path) -> dict:
     evaluations = json.loads((run / "evaluations.json").read_text())
     return {"experiment": str(cfg.name), "seed": int(cfg.seed), "env_id": str(cfg.env.id),
             "level": cfg.agent.evaluation.level, "evaluations": evaluations}
+
+
+def finished(run: Path) -> bool:
+    """Whether the run's evaluations reached the last milestone of its config."""
+    ev = run / "evaluations.json"
+    if not ev.is_file():
+        return False
+    milestones = OmegaConf.select(OmegaConf.load(run / "config.yaml"), "agent.evaluation.milestones")
+    return bool(milestones) and any(e["milestone"] == milestones[-1] for e in json.loads(ev.read_text()))
 
 
 def result_file(run: dict) -> dict:
@@ -127,7 +140,13 @@ def main(argv=None) -> str:
     p.add_argument("--runs", nargs="*", type=Path, default=None, help="run folders (default: runs/quad_*/*)")
     p.add_argument("--results", type=Path, default=ROOT / "results")
     args = p.parse_args(argv)
-    folders = args.runs if args.runs else sorted(Path("runs").glob("quad_*/*"))
+    if args.runs:
+        folders = args.runs
+    else:
+        found = sorted(f for f in Path("runs").glob("quad_*/*") if (f / "config.yaml").is_file())
+        folders = [f for f in found if finished(f)]
+        for f in sorted(set(found) - set(folders)):
+            print(f"skipped (not finished): {f}")
     runs = [load_run(f) for f in folders if (f / "evaluations.json").is_file()]
     if not runs:
         raise SystemExit("no run folder with evaluations.json found")

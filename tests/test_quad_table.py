@@ -14,11 +14,12 @@ def load_script():
     return load_benchmark("quad_table")
 
 
-def fake_run(root: Path, name: str, seed: int, rates: list[float]) -> Path:
+def fake_run(root: Path, name: str, seed: int, rates: list[float], milestones: int = 3) -> Path:
     run = root / name / str(seed)
     run.mkdir(parents=True)
     (run / "config.yaml").write_text(f"name: {name}\nseed: {seed}\nenv:\n  id: QuadDepthAvoid-v0\n"
-                                     "agent:\n  evaluation:\n    level: 4\n")
+                                     "agent:\n  evaluation:\n    level: 4\n    milestones: "
+                                     f"{[1000 * (i + 1) for i in range(milestones)]}\n")
     evals = [{"milestone": 1000 * (i + 1), "at_episode": 1000 * (i + 1), "at_step": 10 * i, "success_rate": r,
               "return": 0.0, "length": 10.0, "successes": [True] * int(r * 10) + [False] * (10 - int(r * 10))}
              for i, r in enumerate(rates)]
@@ -49,6 +50,22 @@ def test_table_files_and_leaderboard(tmp_path):
     assert "| agent | seeds | after_1000 | after_2000 | after_3000 | overall |" in text
     a3c_row = next(line for line in text.splitlines() if line.startswith("| quad_a3c |"))
     assert a3c_row.count("|") == 7 and "| - |" in a3c_row  # a run stopped before the last milestone
+
+
+def test_default_tables_only_finished_runs(tmp_path, monkeypatch, capsys):
+    bench = load_script()
+    root = tmp_path / "runs"
+    fake_run(root, "quad_gru_a3c_cl", 0, [0.5, 0.9, 0.7])
+    fake_run(root, "quad_gru_a3c_cl", 1, [0.0, 0.1])  # stopped before its last milestone (3000)
+    (root / "quad_a2c" / "0").mkdir(parents=True)
+    (root / "quad_a2c" / "0" / "config.yaml").write_text("name: quad_a2c\n")  # started, no evaluation yet
+    monkeypatch.chdir(tmp_path)
+    md = bench.main(["--results", str(tmp_path / "results")])
+    assert md.splitlines()[0].startswith("| training episodes | quad_gru_a3c_cl (1 seed) |")
+    assert md.splitlines()[2].startswith("| 1000 | 0.50 [")
+    out = capsys.readouterr().out
+    assert "skipped (not finished): runs/quad_gru_a3c_cl/1" in out and "runs/quad_a2c/0" in out
+    assert not (tmp_path / "results" / "quad_top_level" / "quad_gru_a3c_cl__seed1.json").exists()
 
 
 def test_wilson_interval():
