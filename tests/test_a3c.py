@@ -198,6 +198,40 @@ def test_model_fits_box_image_and_dict_spaces():
         ActorCritic(spaces.Box(-1, 1, (3,)), spaces.Discrete(2))
 
 
+def test_separate_critic_has_its_own_trunk_and_state():
+    space, act = spaces.Dict({"depth": spaces.Box(0, 255, (1, 84, 84), np.uint8),
+                              "state": spaces.Box(-1, 1, (5,), np.float32)}), spaces.Box(-1, 1, (2,), np.float32)
+    torch.manual_seed(0)
+    model = ActorCritic(space, act, hidden_size=32, separate_critic=True)
+    assert model.state_size == 64 and model.initial_state(3).shape == (3, 64)
+    image, vector = to_tensor(model.layout, space.sample(), batched=False)
+    mean, _, value, h = model(image, vector, model.initial_state())
+    assert h.shape == (1, 64) and not torch.equal(h[:, :32], h[:, 32:])
+    value.sum().backward()  # the value loss must not reach the actor's trunk or head
+    actor = [p for n, p in model.named_parameters() if not n.startswith(("critic_", "value"))]
+    critic = [p for n, p in model.named_parameters() if n.startswith(("critic_", "value"))]
+    assert all(p.grad is None for p in actor) and all(p.grad is not None for p in critic)
+    model.zero_grad(set_to_none=True)
+    mean.sum().backward()
+    assert all(p.grad is None for p in critic)
+    shared = ActorCritic(space, act, hidden_size=32)
+    assert [n for n, _ in shared.named_parameters()] == [n for n, _ in model.named_parameters()
+                                                        if not n.startswith("critic_")]
+    with pytest.raises(ValueError, match="width 32"):
+        model(image, vector, shared.initial_state())
+
+
+def test_separate_critic_agent_round_trips(tmp_path):
+    agent = GRUA3C(functools.partial(counting_env), hidden_size=16, separate_critic=True)
+    obs = np.array([0.3], dtype=np.float32)
+    a, h = agent.predict(obs)
+    assert h.shape == (1, 32)
+    agent.save(tmp_path / "m.pt")
+    other = GRUA3C.load(tmp_path / "m.pt", env=functools.partial(counting_env))
+    assert other.model.separate_critic
+    np.testing.assert_array_equal(other.predict(obs, state=h)[0], agent.predict(obs, state=h)[0])
+
+
 def test_gru_state_resets_at_episode_start_and_a3c_has_none():
     agent = GRUA3C(functools.partial(counting_env), hidden_size=16)
     obs = np.array([[0.3], [0.3]], dtype=np.float32)

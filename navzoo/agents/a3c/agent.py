@@ -89,6 +89,7 @@ class GRUA3C:
                  reward_scale: float = 1.0, lr_schedule: str = "constant", gae_lambda: float = 1.0,
                  value_loss: str = "mse",
                  hidden_size: int = 256, recurrent: bool | None = None, init_log_std: float = -0.5,
+                 separate_critic: bool = False,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
                  eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100):
@@ -113,7 +114,8 @@ class GRUA3C:
         self.observation_space, self.action_space = probe.observation_space, probe.action_space
         probe.close()
         self.model_kwargs = {"recurrent": self.recurrent_default if recurrent is None else bool(recurrent),
-                             "hidden_size": int(hidden_size), "init_log_std": float(init_log_std)}
+                             "hidden_size": int(hidden_size), "init_log_std": float(init_log_std),
+                             "separate_critic": bool(separate_critic)}
         self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
                    "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
                    "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule),
@@ -316,7 +318,10 @@ class GRUA3C:
 
     # ------------------------------------------------------------------ inference
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
-        """Actions for one observation or a batch, SB3-style; ``state`` is the GRU hidden state (B, H)."""
+        """Actions for one observation or a batch, SB3-style.
+
+        ``state`` is the GRU hidden state, (B, ``model.state_size``).
+        """
         layout = self.model.layout
         if layout.is_dict:
             probe = observation[layout.image_key if layout.image_key is not None else layout.vector_key]

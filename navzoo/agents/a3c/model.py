@@ -6,6 +6,8 @@ r = s(W_r [h, x]), h~ = tanh(W [r * h, x]), h = (1 - z) h + z h~) -> Gaussian ac
 (mean = tanh of a linear head, so it stays inside the [-1, 1] action box where clipping
 would hide it from the gradient; learned state-independent log-std) and critic (value head). The A3C ablation
 replaces the GRU by a dense layer of the same width (its "hidden state" is unused).
+``separate_critic=True`` gives the critic its own conv / dense / core trunk (SB3's
+``share_features_extractor=False``), so the value loss cannot reshape the actor's features.
 
 Any env with a Box observation (a vector, or an image in channels-first layout) or a Dict
 of one image and one vector, and a Box action, fits. uint8 images are scaled by 1/255.
@@ -71,34 +73,51 @@ def to_tensor(layout: ObservationLayout, obs, batched: bool) -> tuple[torch.Tens
     return image, (vector.float() if vector is not None else None)
 
 
+def _trunk(layout: ObservationLayout, recurrent: bool, hidden_size: int) -> tuple[nn.Module | None, nn.Module | None,
+                                                                           nn.Module]:
+    """(conv encoder or None, state dense layer or None, GRU cell or dense core) for ``layout``."""
+    features, conv, dense = 0, None, None
+    if layout.image_key is not None:
+        c, h, w = layout.image_shape
+        conv = nn.Sequential(
+            nn.Conv2d(c, 16, 8, stride=4), nn.ReLU(),
+            nn.Conv2d(16, 32, 4, stride=2), nn.ReLU(),
+            nn.Conv2d(32, 32, 3, stride=2), nn.ReLU(),
+            nn.Flatten(),
+        )
+        with torch.no_grad():
+            features += conv(torch.zeros(1, c, h, w)).shape[1]
+    if layout.vector_key is not None:
+        dense = nn.Sequential(nn.Linear(layout.vector_size, 64), nn.ReLU())
+        features += 64
+    core = nn.GRUCell(features, hidden_size) if recurrent else nn.Sequential(nn.Linear(features, hidden_size),
+                                                                              nn.ReLU())
+    return conv, dense, core
+
+
 class ActorCritic(nn.Module):
-    """Conv + dense encoder, GRU (or dense) core, Gaussian actor and value critic."""
+    """Conv + dense encoder, GRU (or dense) core, Gaussian actor and value critic.
+
+    ``separate_critic=True`` gives the critic a trunk of its own (conv, dense and core of
+    the same shapes), so the value loss no longer shapes the actor's features; the hidden
+    state is then the actor's and the critic's GRU states side by side, (B, 2 hidden).
+    """
 
     def __init__(self, observation_space: spaces.Space, action_space: spaces.Space, recurrent: bool = True,
-                 hidden_size: int = 256, init_log_std: float = -0.5):
+                 hidden_size: int = 256, init_log_std: float = -0.5, separate_critic: bool = False):
         super().__init__()
         if not isinstance(action_space, spaces.Box) or len(action_space.shape) != 1:
             raise ValueError(f"action space {action_space} must be a 1-D Box")
         self.layout = observation_layout(observation_space)
         self.recurrent, self.hidden_size = bool(recurrent), int(hidden_size)
-        features = 0
-        if self.layout.image_key is not None:
-            c, h, w = self.layout.image_shape
-            self.conv = nn.Sequential(
-                nn.Conv2d(c, 16, 8, stride=4), nn.ReLU(),
-                nn.Conv2d(16, 32, 4, stride=2), nn.ReLU(),
-                nn.Conv2d(32, 32, 3, stride=2), nn.ReLU(),
-                nn.Flatten(),
-            )
-            with torch.no_grad():
-                features += self.conv(torch.zeros(1, c, h, w)).shape[1]
-        if self.layout.vector_key is not None:
-            self.dense = nn.Sequential(nn.Linear(self.layout.vector_size, 64), nn.ReLU())
-            features += 64
-        if self.recurrent:
-            self.core = nn.GRUCell(features, self.hidden_size)
-        else:
-            self.core = nn.Sequential(nn.Linear(features, self.hidden_size), nn.ReLU())
+        self.separate_critic = bool(separate_critic)
+        # attribute names and registration order (conv, dense, core) kept from the shared-trunk
+        # model, so its checkpoints, optimiser state included, still load
+        for prefix in ("", "critic_") if self.separate_critic else ("",):
+            conv, dense, core = _trunk(self.layout, self.recurrent, self.hidden_size)
+            for name, module in (("conv", conv), ("dense", dense), ("core", core)):
+                if module is not None:
+                    setattr(self, prefix + name, module)
         n_act = action_space.shape[0]
         self.mean = nn.Linear(self.hidden_size, n_act)
         self.log_std = nn.Parameter(torch.full((n_act,), float(init_log_std)))
@@ -108,22 +127,37 @@ class ActorCritic(nn.Module):
         nn.init.orthogonal_(self.value.weight, 1.0)
         nn.init.zeros_(self.value.bias)
 
+    @property
+    def state_size(self) -> int:
+        """Width of the hidden state carried between steps."""
+        return self.hidden_size * (2 if self.separate_critic else 1)
+
     def initial_state(self, batch: int = 1) -> torch.Tensor:
         """The hidden state at an episode start (zeros)."""
-        return torch.zeros(batch, self.hidden_size)
+        return torch.zeros(batch, self.state_size)
+
+    def _features(self, prefix: str, image, vector, hidden):
+        parts = []
+        if image is not None:
+            parts.append(getattr(self, prefix + "conv")(image))
+        if vector is not None:
+            parts.append(getattr(self, prefix + "dense")(vector))
+        x = torch.cat(parts, dim=1) if len(parts) > 1 else parts[0]
+        core = getattr(self, prefix + "core")
+        if self.recurrent:
+            h = core(x, hidden)
+            return h, h
+        return core(x), hidden
 
     def forward(self, image, vector, hidden):
         """(mean, log_std, value, new hidden) for a batch; ``hidden`` is ignored by the dense core."""
-        parts = []
-        if image is not None:
-            parts.append(self.conv(image))
-        if vector is not None:
-            parts.append(self.dense(vector))
-        x = torch.cat(parts, dim=1) if len(parts) > 1 else parts[0]
-        if self.recurrent:
-            h = self.core(x, hidden)
-            out = h
+        if hidden.shape[-1] != self.state_size:
+            raise ValueError(f"hidden state has width {hidden.shape[-1]}; this model carries {self.state_size}")
+        if not self.separate_critic:
+            out, h = self._features("", image, vector, hidden)
+            critic_out = out
         else:
-            out = self.core(x)
-            h = hidden
-        return torch.tanh(self.mean(out)), self.log_std.expand(out.shape[0], -1), self.value(out).squeeze(1), h
+            out, h_actor = self._features("", image, vector, hidden[:, :self.hidden_size])
+            critic_out, h_critic = self._features("critic_", image, vector, hidden[:, self.hidden_size:])
+            h = torch.cat([h_actor, h_critic], dim=1)
+        return torch.tanh(self.mean(out)), self.log_std.expand(out.shape[0], -1), self.value(critic_out).squeeze(1), h

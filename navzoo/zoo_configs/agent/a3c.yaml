@@ -17,6 +17,7 @@ model:
   value_loss: mse         # or huber: linear beyond |R - V| = 1 (scaled units)
   hidden_size: 256
   init_log_std: -0.5
+  separate_critic: false  # true: the critic gets its own conv / dense / core trunk
   checkpoint_every: 250   # episodes
 curriculum: null          # e.g. {levels: [1, 2, 3, 4], promote: 0.75, demote: null, window: 100}
 evaluation:               # the evaluator process: deterministic episodes on this level at each milestone
