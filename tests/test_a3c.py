@@ -232,6 +232,55 @@ def test_separate_critic_agent_round_trips(tmp_path):
     np.testing.assert_array_equal(other.predict(obs, state=h)[0], agent.predict(obs, state=h)[0])
 
 
+def test_running_vector_statistics_match_numpy():
+    space, act = spaces.Box(-10, 10, (3,), np.float32), spaces.Box(-1, 1, (1,), np.float32)
+    model = ActorCritic(space, act, hidden_size=8, normalize_vector=True)
+    rng = np.random.default_rng(0)
+    batches = [rng.normal([1.0, -2.0, 0.0], [0.1, 3.0, 1.0], size=(n, 3)) for n in (5, 1, 40, 7)]
+    for b in batches:
+        model.update_vector_stats(torch.as_tensor(b))
+    x = np.concatenate(batches)
+    np.testing.assert_allclose(model.vector_mean.numpy(), x.mean(0), rtol=1e-4, atol=1e-4)
+    np.testing.assert_allclose(model.vector_var.numpy(), x.var(0), rtol=1e-3)
+    assert float(model.vector_count) == pytest.approx(len(x), abs=1e-3)
+    v = torch.as_tensor(x[:4], dtype=torch.float32)
+    expected = np.clip((x[:4] - x.mean(0)) / np.sqrt(x.var(0)), -10, 10)
+    np.testing.assert_allclose(model.normalized_vector(v).numpy(), expected, rtol=1e-3, atol=1e-3)
+    assert float(model.normalized_vector(torch.tensor([[1e6, 0.0, 0.0]]))[0, 0]) == pytest.approx(10.0)
+    plain = ActorCritic(space, act, hidden_size=8)
+    plain.load_state_dict({k: t for k, t in model.state_dict().items() if not k.startswith("vector_")})
+    out, ref = model(None, v, model.initial_state(4)), plain(None, model.normalized_vector(v), plain.initial_state(4))
+    for a, b in zip(out, ref):  # the trunk sees the standardised vector
+        torch.testing.assert_close(a, b)
+    with pytest.raises(ValueError, match="normalize_vector=True"):
+        plain.update_vector_stats(v)
+    with pytest.raises(ValueError, match="vector part"):
+        ActorCritic(spaces.Box(0, 255, (1, 84, 84), np.uint8), act, normalize_vector=True)
+
+
+def test_rollout_updates_the_shared_vector_statistics_and_persists_them(tmp_path):
+    env_factory = functools.partial(CountingEnv, terminate_at=None, truncate_at=50)
+    env = env_factory()
+    shared = ActorCritic(env.observation_space, env.action_space, hidden_size=8, normalize_vector=True)
+    local = ActorCritic(env.observation_space, env.action_space, hidden_size=8, normalize_vector=True)
+    obs, _ = env.reset()
+    obs, *_ = run_update(local, shared, RecordingOptimizer(shared.parameters()), env, obs, local.initial_state(), HP)
+    # the 5 observations seen were 0.0, 0.1, ..., 0.4
+    assert float(shared.vector_count) == pytest.approx(5.0, abs=1e-3)
+    assert float(shared.vector_mean[0]) == pytest.approx(0.2, abs=1e-4)
+    assert float(local.vector_count) == pytest.approx(1e-4)  # the local copy gets them at the next pull
+    run_update(local, shared, RecordingOptimizer(shared.parameters()), env, obs, local.initial_state(), HP)
+    assert float(shared.vector_count) == pytest.approx(10.0, abs=1e-3)
+    assert float(shared.vector_mean[0]) == pytest.approx(0.45, abs=1e-4)
+    agent = GRUA3C(env_factory, hidden_size=8, normalize_vector=True)
+    agent.model.update_vector_stats(torch.tensor([[3.0], [5.0]]))
+    agent.save(tmp_path / "m.pt")
+    other = GRUA3C.load(tmp_path / "m.pt", env=env_factory)
+    assert float(other.model.vector_mean[0]) == pytest.approx(4.0, abs=1e-3)
+    probe = np.array([4.5], dtype=np.float32)
+    np.testing.assert_array_equal(other.predict(probe)[0], agent.predict(probe)[0])
+
+
 def test_gru_state_resets_at_episode_start_and_a3c_has_none():
     agent = GRUA3C(functools.partial(counting_env), hidden_size=16)
     obs = np.array([[0.3], [0.3]], dtype=np.float32)
@@ -273,9 +322,13 @@ def test_save_load_round_trip_gives_identical_actions(tmp_path):
 def test_learns_counts_and_curriculum_promotes(tmp_path):
     curriculum = LevelCurriculum(levels=(1, 2, 3), promote=0.5, window=5)
     agent = GRUA3C(functools.partial(counting_env), n_workers=2, hidden_size=8, curriculum=curriculum,
-                   eval_milestones=[10, 20], eval_episodes=2)
+                   eval_milestones=[10, 20], eval_episodes=2, normalize_vector=True)
     agent.learn(total_episodes=20, log_dir=tmp_path, progress_bar=False)
     assert agent.num_episodes >= 20 and agent.num_timesteps >= 20 * 3
+    # the workers' in-place updates of the shared running statistics reach the trainer's model
+    # (every step observed 0.0, 0.1 or 0.2)
+    assert float(agent.model.vector_count) >= 0.9 * agent.num_timesteps
+    assert float(agent.model.vector_mean[0]) == pytest.approx(0.1, abs=0.02)
     assert agent.level == 3 and curriculum.level == 3  # every episode succeeds: promoted twice
     assert [e["milestone"] for e in agent.evaluations] == [10, 20]
     assert json.loads((tmp_path / "evaluations.json").read_text())[0]["success_rate"] == 1.0

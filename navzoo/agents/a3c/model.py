@@ -8,6 +8,14 @@ would hide it from the gradient; learned state-independent log-std) and critic (
 replaces the GRU by a dense layer of the same width (its "hidden state" is unused).
 ``separate_critic=True`` gives the critic its own conv / dense / core trunk (SB3's
 ``share_features_extractor=False``), so the value loss cannot reshape the actor's features.
+``normalize_vector=True`` standardises the vector part with running statistics (mean and
+variance over every vector seen in training, clipped to +-10: SB3's ``VecNormalize``
+observation normalisation, kept as buffers of the shared model so the workers update them
+in place, hogwild like the weights, and ``save`` / ``predict`` / the evaluator use them).
+We keep it inside the model because VecNormalize wraps a vector env and our workers each
+step one plain env. Why: the quad's entries differ in scale by 20x (the goal bearing is
+/ pi, so a 7 degree miss reads 0.04), and with Adam a weight's effect grows with its
+input's scale, so small entries are learned slowly.
 
 Any env with a Box observation (a vector, or an image in channels-first layout) or a Dict
 of one image and one vector, and a Box action, fits. uint8 images are scaled by 1/255.
@@ -104,13 +112,23 @@ class ActorCritic(nn.Module):
     """
 
     def __init__(self, observation_space: spaces.Space, action_space: spaces.Space, recurrent: bool = True,
-                 hidden_size: int = 256, init_log_std: float = -0.5, separate_critic: bool = False):
+                 hidden_size: int = 256, init_log_std: float = -0.5, separate_critic: bool = False,
+                 normalize_vector: bool = False):
         super().__init__()
         if not isinstance(action_space, spaces.Box) or len(action_space.shape) != 1:
             raise ValueError(f"action space {action_space} must be a 1-D Box")
         self.layout = observation_layout(observation_space)
         self.recurrent, self.hidden_size = bool(recurrent), int(hidden_size)
         self.separate_critic = bool(separate_critic)
+        self.normalize_vector = bool(normalize_vector)
+        if self.normalize_vector:
+            if self.layout.vector_key is None:
+                raise ValueError(f"normalize_vector=True needs a vector part; {observation_space} has none")
+            n = self.layout.vector_size
+            # SB3 RunningMeanStd's start: count epsilon, mean 0, variance 1
+            self.register_buffer("vector_count", torch.tensor(1e-4, dtype=torch.float64))
+            self.register_buffer("vector_mean", torch.zeros(n, dtype=torch.float64))
+            self.register_buffer("vector_var", torch.ones(n, dtype=torch.float64))
         # attribute names and registration order (conv, dense, core) kept from the shared-trunk
         # model, so its checkpoints, optimiser state included, still load
         for prefix in ("", "critic_") if self.separate_critic else ("",):
@@ -136,6 +154,32 @@ class ActorCritic(nn.Module):
         """The hidden state at an episode start (zeros)."""
         return torch.zeros(batch, self.state_size)
 
+    def update_vector_stats(self, vectors: torch.Tensor) -> None:
+        """Fold a batch (B, n) of raw vector parts into the running mean and variance, in place
+        (the parallel-variance update of Chan et al. 1979, as SB3's ``RunningMeanStd``)."""
+        if not self.normalize_vector:
+            raise ValueError("update_vector_stats needs a model built with normalize_vector=True")
+        x = torch.as_tensor(vectors, dtype=torch.float64).reshape(-1, self.layout.vector_size)
+        n_b = x.shape[0]
+        if n_b == 0:
+            return
+        mean_b, var_b = x.mean(0), x.var(0, unbiased=False)
+        n_a = self.vector_count.clone()
+        delta = mean_b - self.vector_mean
+        total = n_a + n_b
+        m2 = self.vector_var * n_a + var_b * n_b + delta.pow(2) * n_a * n_b / total
+        self.vector_mean.add_(delta * n_b / total)
+        self.vector_var.copy_(m2 / total)
+        self.vector_count.copy_(total)
+
+    def normalized_vector(self, vector: torch.Tensor) -> torch.Tensor:
+        """The vector part as the trunk sees it: standardised and clipped to +-10 when
+        ``normalize_vector``, unchanged otherwise."""
+        if not self.normalize_vector:
+            return vector
+        z = (vector.double() - self.vector_mean) / torch.sqrt(self.vector_var + 1e-8)
+        return z.clamp(-10.0, 10.0).to(vector.dtype)
+
     def _features(self, prefix: str, image, vector, hidden):
         parts = []
         if image is not None:
@@ -153,6 +197,8 @@ class ActorCritic(nn.Module):
         """(mean, log_std, value, new hidden) for a batch; ``hidden`` is ignored by the dense core."""
         if hidden.shape[-1] != self.state_size:
             raise ValueError(f"hidden state has width {hidden.shape[-1]}; this model carries {self.state_size}")
+        if vector is not None:
+            vector = self.normalized_vector(vector)
         if not self.separate_critic:
             out, h = self._features("", image, vector, hidden)
             critic_out = out

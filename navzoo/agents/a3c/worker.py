@@ -14,7 +14,9 @@ TD(lambda) target R_t = A_t + V(s_t)), the squared error optionally a Huber loss
 The local gradients, clipped to ``max_grad_norm``, are handed to the shared parameters
 and the shared Adam steps them (hogwild: no lock), at the learning rate of
 ``learning_rate_at`` (constant, or annealed linearly to 0 over the run's budget).
-Local gradients are set to None after every update so they never accumulate. The GRU
+Local gradients are set to None after every update so they never accumulate. With
+``normalize_vector`` the rollout's raw state vectors then update the shared model's
+running mean and variance (the next rollout's pull brings them to the local copy). The GRU
 state is reset at episode starts and detached at every rollout boundary.
 
 Messages to the trainer go through one queue: ``("episode", rank, stats)`` at every
@@ -117,11 +119,13 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     """
     local.load_state_dict(shared.state_dict())
     hidden = hidden.detach()
-    log_probs, values, entropies, rewards = [], [], [], []
+    log_probs, values, entropies, rewards, vectors = [], [], [], [], []
     terminated = truncated = False
     info: dict[str, Any] = {}
     for _ in range(hp["n_steps"]):
         image, vector = to_tensor(local.layout, obs, batched=False)
+        if vector is not None:
+            vectors.append(vector)
         mean, log_std, value, hidden = local(image, vector, hidden)
         dist = Normal(mean, log_std.exp())
         action = dist.sample()
@@ -157,6 +161,8 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     optimizer.step()
     for sp in shared.parameters():
         sp.grad = None
+    if local.normalize_vector:  # the raw vectors of this rollout join the shared running statistics
+        shared.update_vector_stats(torch.cat(vectors))
     local.zero_grad(set_to_none=True)
     losses = (float(policy_loss.detach()), float(value_loss.detach()), float(entropy.detach()) / len(rewards))
     done_info = None

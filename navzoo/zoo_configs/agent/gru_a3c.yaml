@@ -18,6 +18,7 @@ model:
   hidden_size: 256
   init_log_std: -0.5
   separate_critic: false  # true: the critic gets its own conv / dense / GRU trunk
+  normalize_vector: false # true: running mean / std standardisation of the state vector (VecNormalize-style)
   checkpoint_every: 250   # episodes
 curriculum: null          # e.g. {levels: [1, 2, 3, 4], promote: 0.75, demote: null, window: 100}
 evaluation:               # the evaluator process: deterministic episodes on this level at each milestone
