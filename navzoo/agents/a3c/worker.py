@@ -124,7 +124,7 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     info: dict[str, Any] = {}
     for _ in range(hp["n_steps"]):
         image, vector = to_tensor(local.layout, obs, batched=False)
-        if vector is not None:
+        if local.normalize_vector:
             vectors.append(vector)
         mean, log_std, value, hidden = local(image, vector, hidden)
         dist = Normal(mean, log_std.exp())
