@@ -47,6 +47,23 @@ class FailingEnv(CountingEnv):
         return super().step(action)
 
 
+class TargetActionEnv(gym.Env):
+    """One-step episodes rewarding an action near ``target``: reward = -(a - target)^2 (a bandit)."""
+
+    def __init__(self, target: float = 0.9):
+        self.observation_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self.target = float(target)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return np.zeros(1, dtype=np.float32), {}
+
+    def step(self, action):
+        reward = -float((np.asarray(action)[0] - self.target) ** 2)
+        return np.zeros(1, dtype=np.float32), reward, True, False, {"is_success": reward > -0.01}
+
+
 def counting_env(**kwargs) -> CountingEnv:
     return CountingEnv(**kwargs)
 

@@ -18,14 +18,14 @@ from gymnasium import spaces
 
 import navzoo.envs  # noqa: F401  (registers the ids)
 from navzoo.agents.a3c.agent import A3C, GRUA3C, WorkerError
-from navzoo.agents.a3c.model import ActorCritic, observation_layout, to_tensor
+from navzoo.agents.a3c.model import ActorCritic, BoxBeta, observation_layout, to_tensor
 from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages, n_step_returns
 from navzoo.agents.a3c.shared_adam import SharedAdam
 from navzoo.agents.a3c.worker import learning_rate_at, run_update, scale_action, value_loss_sum
 from navzoo.callbacks.curriculum import CurriculumCallback, LevelCurriculum
 from navzoo.zoo.train_a3c import build_a3c_agent
 
-from .a3c_helpers import CountingEnv, counting_env, failing_env
+from .a3c_helpers import CountingEnv, TargetActionEnv, counting_env, failing_env
 from .zoo_helpers import navzoo
 
 HP = {"n_steps": 5, "gamma": 0.9, "entropy_coef": 0.01, "value_coef": 0.5, "max_grad_norm": 1e9, "seed": 0}
@@ -230,6 +230,63 @@ def test_separate_critic_agent_round_trips(tmp_path):
     other = GRUA3C.load(tmp_path / "m.pt", env=functools.partial(counting_env))
     assert other.model.separate_critic
     np.testing.assert_array_equal(other.predict(obs, state=h)[0], agent.predict(obs, state=h)[0])
+
+
+def test_box_beta_density_moments_and_entropy():
+    dist = BoxBeta(torch.tensor([2.0]), torch.tensor([3.0]))
+    # by hand: Beta(2, 3) pdf at u = 0.25 is u (1 - u)^2 / B(2, 3) = 0.25 * 0.5625 * 12; x = 2u - 1 halves it
+    assert float(dist.log_prob(torch.tensor([-0.5])).exp()) == pytest.approx(0.25 * 0.5625 * 12 / 2, rel=1e-5)
+    xs = torch.linspace(-1 + 1e-5, 1 - 1e-5, 200_001)
+    assert float(torch.trapz(dist.log_prob(xs).exp(), xs)) == pytest.approx(1.0, abs=1e-4)
+    assert float(dist.mean) == pytest.approx(2 * 2 / 5 - 1)
+    assert float(dist.stddev) == pytest.approx(2 * np.sqrt(6 / (25 * 6)))
+    torch.manual_seed(0)
+    samples = torch.stack([dist.sample() for _ in range(20_000)])
+    assert samples.abs().max() < 1.0
+    assert float(samples.mean()) == pytest.approx(-0.2, abs=0.01)
+    assert float(dist.entropy()) == pytest.approx(float(-dist.log_prob(samples).mean()), abs=0.02)
+
+
+def test_beta_policy_stays_in_the_box_and_learns_an_action_near_the_bound(tmp_path):
+    space, act = spaces.Box(-1, 1, (3,), np.float32), spaces.Box(-1, 1, (2,), np.float32)
+    model = ActorCritic(space, act, recurrent=False, distribution="beta")
+    alpha, beta, _, _ = model(None, torch.zeros(1, 3), model.initial_state())
+    torch.testing.assert_close(alpha, torch.full((1, 2), 1.1), atol=1e-3, rtol=0)  # std 0.56 on [-1, 1]
+    torch.testing.assert_close(beta, torch.full((1, 2), 1.1), atol=1e-3, rtol=0)
+    assert not hasattr(model, "log_std")
+    with torch.no_grad():
+        model.concentration.weight.fill_(-100.0)
+        alpha, beta, _, _ = model(None, torch.ones(4, 3), model.initial_state(4))
+    assert alpha.min() >= 1.0 and beta.min() >= 1.0  # unimodal, finite density at the bounds
+    action = model.deterministic_action(alpha, beta)
+    assert action.abs().max() <= 1.0
+    with pytest.raises(ValueError, match="distribution='cauchy'"):
+        ActorCritic(space, act, distribution="cauchy")
+    with pytest.raises(ValueError, match="distribution='cauchy'"):
+        GRUA3C(functools.partial(TargetActionEnv), distribution="cauchy")
+    # the policy gradient through the Beta moves the deterministic action to a target near the bound
+    torch.manual_seed(0)
+    env = TargetActionEnv(0.9)
+    shared = ActorCritic(env.observation_space, env.action_space, recurrent=False, hidden_size=16,
+                         distribution="beta")
+    local = ActorCritic(env.observation_space, env.action_space, recurrent=False, hidden_size=16,
+                        distribution="beta")
+    opt = torch.optim.Adam(shared.parameters(), lr=3e-3)
+    hp = {**HP, "entropy_coef": 0.0}
+    for _ in range(600):
+        obs, _ = env.reset()
+        run_update(local, shared, opt, env, obs, local.initial_state(), hp)
+    with torch.no_grad():
+        alpha, beta, _, _ = shared(None, torch.zeros(1, 1), shared.initial_state())
+    assert float(shared.deterministic_action(alpha, beta)) > 0.6 and float(alpha) > float(beta)
+    agent = GRUA3C(functools.partial(TargetActionEnv), hidden_size=16, distribution="beta")
+    a, _ = agent.predict(np.zeros(1, np.float32))
+    agent.save(tmp_path / "beta.pt")
+    other = GRUA3C.load(tmp_path / "beta.pt", env=functools.partial(TargetActionEnv))
+    assert other.model.distribution == "beta"
+    np.testing.assert_array_equal(other.predict(np.zeros(1, np.float32))[0], a)
+    sampled = np.stack([agent.predict(np.zeros(1, np.float32), deterministic=False)[0] for _ in range(50)])
+    assert np.abs(sampled).max() <= 1.0 and sampled.std() > 0.1
 
 
 def test_running_vector_statistics_match_numpy():

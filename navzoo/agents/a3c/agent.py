@@ -36,7 +36,7 @@ import torch
 import torch.multiprocessing as tmp
 from tqdm import tqdm
 
-from navzoo.agents.a3c.model import ActorCritic, to_tensor
+from navzoo.agents.a3c.model import DISTRIBUTIONS, ActorCritic, to_tensor
 from navzoo.agents.a3c.shared_adam import SharedAdam
 from navzoo.agents.a3c.worker import LR_SCHEDULES, VALUE_LOSSES, evaluator_main, make_env, scale_action, worker_main
 from navzoo.callbacks.curriculum import LevelCurriculum
@@ -89,7 +89,7 @@ class GRUA3C:
                  reward_scale: float = 1.0, lr_schedule: str = "constant", gae_lambda: float = 1.0,
                  value_loss: str = "mse",
                  hidden_size: int = 256, recurrent: bool | None = None, init_log_std: float = -0.5,
-                 separate_critic: bool = False, normalize_vector: bool = False,
+                 separate_critic: bool = False, normalize_vector: bool = False, distribution: str = "gaussian",
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
                  eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100):
@@ -107,6 +107,8 @@ class GRUA3C:
             raise ValueError(f"lr_schedule={lr_schedule!r} must be one of {list(LR_SCHEDULES)}")
         if not 0.0 <= gae_lambda <= 1.0:
             raise ValueError(f"gae_lambda={gae_lambda!r} must lie in [0, 1]")
+        if distribution not in DISTRIBUTIONS:
+            raise ValueError(f"distribution={distribution!r} must be one of {list(DISTRIBUTIONS)}")
         if value_loss not in VALUE_LOSSES:
             raise ValueError(f"value_loss={value_loss!r} must be one of {list(VALUE_LOSSES)}")
         self.env_spec = _env_spec(env)
@@ -115,7 +117,8 @@ class GRUA3C:
         probe.close()
         self.model_kwargs = {"recurrent": self.recurrent_default if recurrent is None else bool(recurrent),
                              "hidden_size": int(hidden_size), "init_log_std": float(init_log_std),
-                             "separate_critic": bool(separate_critic), "normalize_vector": bool(normalize_vector)}
+                             "separate_critic": bool(separate_critic), "normalize_vector": bool(normalize_vector),
+                             "distribution": str(distribution)}
         self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
                    "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
                    "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule),
@@ -336,8 +339,9 @@ class GRUA3C:
             starts = torch.as_tensor(np.asarray(episode_start, dtype=bool).reshape(-1))
             hidden = torch.where(starts[:, None], torch.zeros_like(hidden), hidden)
         with torch.no_grad():
-            mean, log_std, _, hidden = self.model(image, vector, hidden)
-            action = mean if deterministic else mean + log_std.exp() * torch.randn_like(mean)
+            a, b, _, hidden = self.model(image, vector, hidden)
+            action = self.model.deterministic_action(a, b) if deterministic else \
+                self.model.action_distribution(a, b).sample()
         action = np.stack([scale_action(self.action_space, a) for a in action])
         return (action if batched else action[0]), hidden.numpy()
 

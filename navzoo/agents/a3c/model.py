@@ -16,6 +16,16 @@ We keep it inside the model because VecNormalize wraps a vector env and our work
 step one plain env. Why: the quad's entries differ in scale by 20x (the goal bearing is
 / pi, so a 7 degree miss reads 0.04), and with Adam a weight's effect grows with its
 input's scale, so small entries are learned slowly.
+``distribution="beta"`` replaces the Gaussian by a Beta policy on [-1, 1] (Chou, Maturana
+and Scherer 2017): x = 2u - 1, u ~ Beta(alpha, beta), with alpha, beta = 1 + softplus of a
+linear head, so both are state-dependent and >= 1 (unimodal). Why: a Gaussian mean near a
+bound (tanh saturated, 1 - tanh^2 ~ 0.06 at the quad's collapsed -0.97) clips half its
+samples to the same action, so their log-probabilities are credited for an action the env
+never saw, and the saturated tanh hands back a twentieth of the gradient; the Beta has
+support on the box only, no clipping, and well-conditioned gradients near the bounds. The
+head starts at alpha = beta = 1.1 (std 0.56 on [-1, 1], near the Gaussian's 0.61); the
+deterministic action is the Beta's mean. torch's ``TransformedDistribution`` has no
+entropy, hence :class:`BoxBeta`.
 
 Any env with a Box observation (a vector, or an image in channels-first layout) or a Dict
 of one image and one vector, and a Box action, fits. uint8 images are scaled by 1/255.
@@ -27,8 +37,12 @@ import numpy as np
 import torch
 from gymnasium import spaces
 from torch import nn
+from torch.distributions import Beta, Normal
 
-__all__ = ["ActorCritic", "ObservationLayout", "observation_layout", "to_tensor"]
+__all__ = ["ActorCritic", "BoxBeta", "DISTRIBUTIONS", "ObservationLayout", "observation_layout", "to_tensor"]
+
+DISTRIBUTIONS = ("gaussian", "beta")
+_BETA_START = 1.1  # alpha = beta at initialisation
 
 
 class ObservationLayout:
@@ -81,6 +95,38 @@ def to_tensor(layout: ObservationLayout, obs, batched: bool) -> tuple[torch.Tens
     return image, (vector.float() if vector is not None else None)
 
 
+class BoxBeta:
+    """Beta(alpha, beta) mapped affinely onto [-1, 1]: x = 2u - 1 (per action dimension).
+
+    log p(x) = log Beta(alpha, beta).pdf((x + 1) / 2) - log 2 and H(x) = H(u) + log 2 (the
+    Jacobian of the affine map); samples are kept a hair inside the box so log p stays finite.
+    """
+
+    _EPS = 1e-6
+
+    def __init__(self, alpha: torch.Tensor, beta: torch.Tensor):
+        self.base = Beta(alpha, beta)
+
+    @property
+    def mean(self) -> torch.Tensor:
+        return 2.0 * self.base.mean - 1.0
+
+    @property
+    def stddev(self) -> torch.Tensor:
+        return 2.0 * self.base.stddev
+
+    def sample(self) -> torch.Tensor:
+        u = self.base.sample().clamp(self._EPS, 1.0 - self._EPS)
+        return 2.0 * u - 1.0
+
+    def log_prob(self, x: torch.Tensor) -> torch.Tensor:
+        u = ((x + 1.0) / 2.0).clamp(self._EPS, 1.0 - self._EPS)
+        return self.base.log_prob(u) - np.log(2.0)
+
+    def entropy(self) -> torch.Tensor:
+        return self.base.entropy() + np.log(2.0)
+
+
 def _trunk(layout: ObservationLayout, recurrent: bool, hidden_size: int) -> tuple[nn.Module | None, nn.Module | None,
                                                                            nn.Module]:
     """(conv encoder or None, state dense layer or None, GRU cell or dense core) for ``layout``."""
@@ -104,7 +150,12 @@ def _trunk(layout: ObservationLayout, recurrent: bool, hidden_size: int) -> tupl
 
 
 class ActorCritic(nn.Module):
-    """Conv + dense encoder, GRU (or dense) core, Gaussian actor and value critic.
+    """Conv + dense encoder, GRU (or dense) core, Gaussian (or Beta) actor and value critic.
+
+    ``forward`` gives (policy parameters a, b, value, hidden): the tanh mean and the log-std
+    for the Gaussian, alpha and beta for the Beta; :meth:`action_distribution` turns them
+    into the distribution over [-1, 1] actions and :meth:`deterministic_action` into the
+    action the deterministic policy takes (the distribution's mean).
 
     ``separate_critic=True`` gives the critic a trunk of its own (conv, dense and core of
     the same shapes), so the value loss no longer shapes the actor's features; the hidden
@@ -113,8 +164,11 @@ class ActorCritic(nn.Module):
 
     def __init__(self, observation_space: spaces.Space, action_space: spaces.Space, recurrent: bool = True,
                  hidden_size: int = 256, init_log_std: float = -0.5, separate_critic: bool = False,
-                 normalize_vector: bool = False):
+                 normalize_vector: bool = False, distribution: str = "gaussian"):
         super().__init__()
+        if distribution not in DISTRIBUTIONS:
+            raise ValueError(f"distribution={distribution!r} must be one of {list(DISTRIBUTIONS)}")
+        self.distribution = distribution
         if not isinstance(action_space, spaces.Box) or len(action_space.shape) != 1:
             raise ValueError(f"action space {action_space} must be a 1-D Box")
         self.layout = observation_layout(observation_space)
@@ -137,11 +191,16 @@ class ActorCritic(nn.Module):
                 if module is not None:
                     setattr(self, prefix + name, module)
         n_act = action_space.shape[0]
-        self.mean = nn.Linear(self.hidden_size, n_act)
-        self.log_std = nn.Parameter(torch.full((n_act,), float(init_log_std)))
+        if distribution == "gaussian":
+            self.mean = nn.Linear(self.hidden_size, n_act)
+            self.log_std = nn.Parameter(torch.full((n_act,), float(init_log_std)))
+            nn.init.orthogonal_(self.mean.weight, 0.01)
+            nn.init.zeros_(self.mean.bias)
+        else:  # (alpha, beta) per action = 1 + softplus(head)
+            self.concentration = nn.Linear(self.hidden_size, 2 * n_act)
+            nn.init.orthogonal_(self.concentration.weight, 0.01)
+            nn.init.constant_(self.concentration.bias, float(np.log(np.expm1(_BETA_START - 1.0))))
         self.value = nn.Linear(self.hidden_size, 1)
-        nn.init.orthogonal_(self.mean.weight, 0.01)
-        nn.init.zeros_(self.mean.bias)
         nn.init.orthogonal_(self.value.weight, 1.0)
         nn.init.zeros_(self.value.bias)
 
@@ -193,8 +252,17 @@ class ActorCritic(nn.Module):
             return h, h
         return core(x), hidden
 
+    def action_distribution(self, a: torch.Tensor, b: torch.Tensor):
+        """The action distribution on [-1, 1] from ``forward``'s policy parameters."""
+        return Normal(a, b.exp()) if self.distribution == "gaussian" else BoxBeta(a, b)
+
+    def deterministic_action(self, a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+        """The deterministic policy's action: the Gaussian's (tanh) mean, or the Beta's mean."""
+        return a if self.distribution == "gaussian" else 2.0 * a / (a + b) - 1.0
+
     def forward(self, image, vector, hidden):
-        """(mean, log_std, value, new hidden) for a batch; ``hidden`` is ignored by the dense core."""
+        """(policy parameters a, b, value, new hidden) for a batch: (tanh mean, log-std) or
+        (alpha, beta); ``hidden`` is ignored by the dense core."""
         if hidden.shape[-1] != self.state_size:
             raise ValueError(f"hidden state has width {hidden.shape[-1]}; this model carries {self.state_size}")
         if vector is not None:
@@ -206,4 +274,8 @@ class ActorCritic(nn.Module):
             out, h_actor = self._features("", image, vector, hidden[:, :self.hidden_size])
             critic_out, h_critic = self._features("critic_", image, vector, hidden[:, self.hidden_size:])
             h = torch.cat([h_actor, h_critic], dim=1)
-        return torch.tanh(self.mean(out)), self.log_std.expand(out.shape[0], -1), self.value(critic_out).squeeze(1), h
+        value = self.value(critic_out).squeeze(1)
+        if self.distribution == "gaussian":
+            return torch.tanh(self.mean(out)), self.log_std.expand(out.shape[0], -1), value, h
+        alpha, beta = (1.0 + nn.functional.softplus(self.concentration(out))).chunk(2, dim=1)
+        return alpha, beta, value, h

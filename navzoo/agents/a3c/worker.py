@@ -35,7 +35,6 @@ from typing import Any
 
 import numpy as np
 import torch
-from torch.distributions import Normal
 
 from navzoo.agents.a3c.model import ActorCritic, to_tensor
 from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages
@@ -126,8 +125,8 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
         image, vector = to_tensor(local.layout, obs, batched=False)
         if local.normalize_vector:
             vectors.append(vector)
-        mean, log_std, value, hidden = local(image, vector, hidden)
-        dist = Normal(mean, log_std.exp())
+        a, b, value, hidden = local(image, vector, hidden)
+        dist = local.action_distribution(a, b)
         action = dist.sample()
         log_probs.append(dist.log_prob(action).sum())
         entropies.append(dist.entropy().sum())
@@ -221,7 +220,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
 
 
 class _MeanPolicy:
-    """An actor-critic behind SB3's ``predict`` call: the mean action, the GRU state carried."""
+    """An actor-critic behind SB3's ``predict`` call: the deterministic action, the GRU state carried."""
 
     def __init__(self, model: ActorCritic, action_space):
         self.model, self.action_space = model, action_space
@@ -231,8 +230,8 @@ class _MeanPolicy:
             else state
         with torch.no_grad():
             image, vector = to_tensor(self.model.layout, observation, batched=False)
-            mean, _, _, hidden = self.model(image, vector, hidden)
-        return scale_action(self.action_space, mean[0]), hidden
+            a, b, _, hidden = self.model(image, vector, hidden)
+        return scale_action(self.action_space, self.model.deterministic_action(a, b)[0]), hidden
 
 
 def evaluate_policy(model: ActorCritic, env, episodes: int, seed_base: int) -> dict:
