@@ -21,7 +21,7 @@ and Scherer 2017): x = 2u - 1, u ~ Beta(alpha, beta), with alpha, beta = 1 + sof
 linear head, so both are state-dependent and >= 1 (unimodal). Why: a Gaussian mean near a
 bound (tanh saturated, 1 - tanh^2 ~ 0.06 at the quad's collapsed -0.97) clips half its
 samples to the same action, so their log-probabilities are credited for an action the env
-never saw, and the saturated tanh hands back a twentieth of the gradient; the Beta has
+never saw, and the saturated tanh passes on 6 % of the gradient; the Beta has
 support on the box only, no clipping, and well-conditioned gradients near the bounds. The
 head starts at alpha = beta = 1.1 (std 0.56 on [-1, 1], near the Gaussian's 0.61); the
 deterministic action is the Beta's mean. torch's ``TransformedDistribution`` has no
