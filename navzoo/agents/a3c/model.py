@@ -258,7 +258,7 @@ class ActorCritic(nn.Module):
 
     def deterministic_action(self, a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
         """The deterministic policy's action: the Gaussian's (tanh) mean, or the Beta's mean."""
-        return a if self.distribution == "gaussian" else 2.0 * a / (a + b) - 1.0
+        return a if self.distribution == "gaussian" else BoxBeta(a, b).mean
 
     def forward(self, image, vector, hidden):
         """(policy parameters a, b, value, new hidden) for a batch: (tanh mean, log-std) or
