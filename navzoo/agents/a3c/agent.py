@@ -36,7 +36,7 @@ import torch
 import torch.multiprocessing as tmp
 from tqdm import tqdm
 
-from navzoo.agents.a3c.model import DISTRIBUTIONS, ActorCritic, to_tensor
+from navzoo.agents.a3c.model import ActorCritic, to_tensor
 from navzoo.agents.a3c.shared_adam import SharedAdam
 from navzoo.agents.a3c.worker import LR_SCHEDULES, VALUE_LOSSES, evaluator_main, make_env, scale_action, worker_main
 from navzoo.callbacks.curriculum import LevelCurriculum
@@ -107,8 +107,6 @@ class GRUA3C:
             raise ValueError(f"lr_schedule={lr_schedule!r} must be one of {list(LR_SCHEDULES)}")
         if not 0.0 <= gae_lambda <= 1.0:
             raise ValueError(f"gae_lambda={gae_lambda!r} must lie in [0, 1]")
-        if distribution not in DISTRIBUTIONS:
-            raise ValueError(f"distribution={distribution!r} must be one of {list(DISTRIBUTIONS)}")
         if value_loss not in VALUE_LOSSES:
             raise ValueError(f"value_loss={value_loss!r} must be one of {list(VALUE_LOSSES)}")
         self.env_spec = _env_spec(env)
