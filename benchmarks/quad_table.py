@@ -12,12 +12,17 @@ from 5,000,000, never used in training) and writes
   over seeds with a 95 % Wilson interval and the number of seeds;
 * ``benchmarks/results/quad_top_level_curve.png``: success vs training episodes.
 
-    python benchmarks/quad_table.py                       # every finished runs/quad_*/<seed>
+    python benchmarks/quad_table.py                       # committed results + finished runs/quad_*/<seed>
     python benchmarks/quad_table.py --runs runs/quad_gru_a3c_cl/0 runs/quad_a3c/0
 
-Without ``--runs`` only finished runs are tabled: a run whose evaluations stop short of
-its config's last milestone (stopped, or still training) is listed as skipped, so a
-stopped run never enters the table as if it had ended there. Named runs are all tabled.
+Without ``--runs`` the table holds every committed result file under
+``results/quad_top_level/`` plus every finished run under ``runs/``; a run folder replaces
+the committed file of the same experiment and seed. ``runs/`` is not kept in git, so the
+committed files are what lets a later checkout rebuild the whole table after adding one
+run. Only finished runs are read from ``runs/``: a run whose evaluations stop short of its
+config's last milestone (stopped, or still training) is listed as skipped, so a stopped
+run never enters the table as if it had ended there. Named runs (``--runs``) are all
+tabled, and nothing else is.
 """
 
 from __future__ import annotations
@@ -57,6 +62,19 @@ def load_run(run: Path) -> dict:
     evaluations = json.loads((run / "evaluations.json").read_text())
     return {"experiment": str(cfg.name), "seed": int(cfg.seed), "env_id": str(cfg.env.id),
             "level": cfg.agent.evaluation.level, "evaluations": evaluations}
+
+
+def load_result(path: Path) -> dict:
+    """A committed result file (the inverse of :func:`result_file`) as a run."""
+    data = json.loads(path.read_text())
+    if data.get("suite") != SUITE:
+        raise ValueError(f"{path}: suite {data.get('suite')!r} is not {SUITE!r}")
+    evaluations = [{"milestone": int(key.removeprefix("after_")), "success_rate": c["success_rate"],
+                    "return": c["return"], "at_episode": c["at_episode"], "at_step": c["at_step"],
+                    "successes": [o["outcome"] == "success" for o in c["raw"]]}
+                   for key, c in data["cells"].items()]
+    return {"experiment": data["experiment"], "seed": int(data["seed"]), "env_id": data["env_id"],
+            "level": data["eval_level"], "evaluations": sorted(evaluations, key=lambda e: e["milestone"])}
 
 
 def finished(run: Path) -> bool:
@@ -149,9 +167,13 @@ def main(argv=None) -> str:
         for f in sorted(set(found) - set(folders)):
             print(f"skipped (not finished): {f}")
     runs = [load_run(f) for f in folders if (f / "evaluations.json").is_file()]
-    if not runs:
-        raise SystemExit("no run folder with evaluations.json found")
     out_dir = args.results / SUITE
+    if not args.runs and out_dir.is_dir():
+        fresh = {(r["experiment"], r["seed"]) for r in runs}
+        runs += [c for c in map(load_result, sorted(out_dir.glob("*.json")))
+                 if (c["experiment"], c["seed"]) not in fresh]
+    if not runs:
+        raise SystemExit("no run folder with evaluations.json and no committed result found")
     out_dir.mkdir(parents=True, exist_ok=True)
     for r in runs:
         (out_dir / f"{r['experiment']}__seed{r['seed']}.json").write_text(json.dumps(result_file(r), indent=2) + "\n")

@@ -73,3 +73,26 @@ def test_wilson_interval():
     lo, hi = bench.wilson(5, 10)
     assert lo == pytest.approx(0.2366, abs=1e-3) and hi == pytest.approx(0.7634, abs=1e-3)
     assert bench.wilson(0, 10)[0] == 0.0
+
+
+def test_default_table_keeps_committed_results_and_a_run_replaces_its_own(tmp_path, monkeypatch):
+    bench = load_script()
+    results = tmp_path / "results"
+    first = fake_run(tmp_path / "old", "quad_a3c", 0, [0.1, 0.2, 0.3])
+    fake_run(tmp_path / "old", "quad_a3c", 1, [0.3, 0.4, 0.5])
+    bench.main(["--runs", str(first), str(first.parent / "1"), "--results", str(results)])
+    committed = json.loads((results / "quad_top_level" / "quad_a3c__seed1.json").read_text())
+    assert bench.load_result(results / "quad_top_level" / "quad_a3c__seed1.json")["evaluations"][1]["successes"] \
+        == [True] * 4 + [False] * 6
+    # a later checkout: runs/ holds only a rerun of seed 0 and a new experiment, not seed 1
+    fake_run(tmp_path / "runs", "quad_a3c", 0, [0.9, 0.9, 0.9])
+    fake_run(tmp_path / "runs", "quad_gru_a3c", 0, [0.0, 0.0, 1.0])
+    monkeypatch.chdir(tmp_path)
+    lines = bench.main(["--results", str(results)]).splitlines()
+    assert lines[0].startswith("| training episodes | quad_a3c (2 seeds) | quad_gru_a3c (1 seed) |")
+    assert lines[2].startswith("| 1000 | 0.60 [")  # (0.9 + 0.3) / 2: the rerun replaced seed 0's 0.1
+    assert lines[4].startswith("| 3000 | 0.70 [") and lines[4].endswith("| 1.00 [0.72, 1.00] |")
+    assert json.loads((results / "quad_top_level" / "quad_a3c__seed1.json").read_text()) == committed
+    (results / "quad_top_level" / "other.json").write_text(json.dumps({"suite": "nav_paper"}))
+    with pytest.raises(ValueError, match="nav_paper"):
+        bench.main(["--results", str(results)])
