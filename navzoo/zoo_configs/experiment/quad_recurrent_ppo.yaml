@@ -1,5 +1,8 @@
 # @package _global_
-# sb3-contrib RecurrentPPO (LSTM) on the top level: the same episode budget as GRU-A3C
+# sb3-contrib RecurrentPPO (LSTM) on the top level: the same episode budget as GRU-A3C.
+# n_epochs 2 and a dense critic (enable_critic_lstm: false; the actor keeps its LSTM) make a
+# 5,000-episode seed fit a session on this CPU: 88 env steps/s against 44-51 with 4 epochs
+# and a critic LSTM (1,024 timed steps on level 4, one torch thread, machine idle).
 name: quad_recurrent_ppo
 defaults:
   - override /env: quad
@@ -11,9 +14,10 @@ agent:
     policy: MultiInputLstmPolicy
     n_steps: 128
     batch_size: 128
-    n_epochs: 4
+    n_epochs: 2
     policy_kwargs:
       lstm_hidden_size: 256
+      enable_critic_lstm: false
   evaluation:
     level: 4
     episodes: 50
