@@ -177,7 +177,7 @@ def test_tiny_model_overfits_horizon_samples():
     torch.manual_seed(0)
     imgs, g = horizon_batch(8)
     x, y = to_tensor(imgs), torch.tensor(g, dtype=torch.float32)
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # CPU time, so a busy machine (training runs beside CI) cannot fail it
     for head in ("mle", "regression"):
         m = tiny(head, dropout=0.0)
         opt = torch.optim.Adam(m.parameters(), lr=3e-3)
@@ -191,7 +191,7 @@ def test_tiny_model_overfits_horizon_samples():
         assert np.isfinite(losses).all()
         first, last = np.mean(losses[:3]), np.mean(losses[-3:])
         assert last < first - (1.0 if head == "mle" else 0.5 * first), (head, first, last)
-    assert time.perf_counter() - t0 < 5.0
+    assert time.process_time() - t0 < 5.0
 
 
 def _random_cov(n, rng, scale=0.05):
