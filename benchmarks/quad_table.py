@@ -167,17 +167,18 @@ def main(argv=None) -> str:
         folders = [f for f in found if finished(f)]
         for f in sorted(set(found) - set(folders)):
             print(f"skipped (not finished): {f}")
-    runs = [load_run(f) for f in folders if (f / "evaluations.json").is_file()]
+    fresh = [load_run(f) for f in folders if (f / "evaluations.json").is_file()]
     out_dir = args.results / SUITE
-    if not args.runs and out_dir.is_dir():
-        fresh = {(r["experiment"], r["seed"]) for r in runs}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for r in fresh:  # committed files of other runs are read back below, not rewritten
+        (out_dir / f"{r['experiment']}__seed{r['seed']}.json").write_text(json.dumps(result_file(r), indent=2) + "\n")
+    runs = list(fresh)
+    if not args.runs:
+        keys = {(r["experiment"], r["seed"]) for r in fresh}
         runs += [c for c in map(load_result, sorted(out_dir.glob("*.json")))
-                 if (c["experiment"], c["seed"]) not in fresh]
+                 if (c["experiment"], c["seed"]) not in keys]
     if not runs:
         raise SystemExit("no run folder with evaluations.json and no committed result found")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    for r in runs:
-        (out_dir / f"{r['experiment']}__seed{r['seed']}.json").write_text(json.dumps(result_file(r), indent=2) + "\n")
     md = table(runs)
     (args.results / f"{SUITE}.md").write_text(
         "# QuadDepthAvoid-v0: success on level 4 after N training episodes\n\n"
