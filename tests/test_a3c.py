@@ -491,6 +491,31 @@ def test_level_curriculum_rules():
             LevelCurriculum(**bad)
 
 
+def test_rehearsal_plays_the_top_level_at_the_given_rate():
+    rng = np.random.default_rng(0)
+    c = LevelCurriculum(levels=(1, 2, 3), promote=0.6, window=5, rehearse=0.25)
+    levels = np.array([c.episode_level(rng) for _ in range(4000)])
+    assert set(levels) == {1, 3} and abs(np.mean(levels == 3) - 0.25) < 0.03
+    assert c.record(True, 3) is None and len(c.history) == 0  # a rehearsal episode is not in the window
+    c.level = 3
+    assert {c.episode_level(rng) for _ in range(100)} == {3}
+    assert {LevelCurriculum(levels=(1, 2)).episode_level(rng) for _ in range(100)} == {1}  # off by default
+    for bad in (-0.1, 1.0):
+        with pytest.raises(ValueError, match="rehearse"):
+            LevelCurriculum(rehearse=bad)
+
+
+def test_a3c_workers_rehearse_the_top_level(tmp_path):
+    seen = []
+    curriculum = LevelCurriculum(levels=(1, 2, 3), promote=1.0, window=1000, rehearse=0.5)
+    agent = GRUA3C(functools.partial(counting_env), n_workers=2, hidden_size=8, curriculum=curriculum)
+    agent.learn(total_episodes=60, callback=lambda stats: seen.append(stats["level"]), progress_bar=False)
+    assert set(seen) == {1, 3} and 0.25 < seen.count(3) / len(seen) < 0.75
+    assert agent.level == 1 and len(curriculum.history) == seen.count(1)  # the window saw level-1 episodes only
+    agent.save(tmp_path / "m.pt")
+    assert GRUA3C.load(tmp_path / "m.pt", env=functools.partial(counting_env)).curriculum.rehearse == 0.5
+
+
 def test_sb3_curriculum_callback_sets_the_level():
     from stable_baselines3 import A2C
     from stable_baselines3.common.env_util import make_vec_env
@@ -499,6 +524,23 @@ def test_sb3_curriculum_callback_sets_the_level():
     cb = CurriculumCallback(LevelCurriculum(levels=(1, 2), promote=1.0, window=4))
     A2C("MlpPolicy", venv, n_steps=5, seed=0).learn(100, callback=cb)
     assert cb.curriculum.level == 2 and venv.get_attr("level") == [2, 2]
+
+
+def test_sb3_curriculum_callback_rehearses_per_env():
+    from stable_baselines3 import A2C
+    from stable_baselines3.common.env_util import make_vec_env
+
+    venv = make_vec_env(functools.partial(counting_env), n_envs=2)
+    levels = []
+
+    class Recording(CurriculumCallback):
+        def _on_step(self):
+            levels.extend(self.training_env.get_attr("level"))
+            return super()._on_step()
+
+    cb = Recording(LevelCurriculum(levels=(1, 2, 3), promote=1.0, window=10_000, rehearse=0.5), seed=1)
+    A2C("MlpPolicy", venv, n_steps=5, seed=0).learn(300, callback=cb)
+    assert set(levels) == {1, 3} and 0.2 < levels.count(3) / len(levels) < 0.8 and cb.curriculum.level == 1
 
 
 def test_zoo_trains_and_evaluates_an_a3c_run(tmp_path):

@@ -7,22 +7,36 @@ mean reaches ``promote`` the level goes up (the window restarts), and with ``dem
 a full window below it moves the level down. ``CurriculumCallback`` applies the rule to an
 SB3 run through ``env_method("set_level", k)`` (the env applies it at its next reset);
 the GRU-A3C trainer applies it to its shared level.
+
+Rehearsal (ours, not the paper's): with ``rehearse = p > 0`` each episode started while
+the level is below the top one is played at the top level with probability p
+(``rehearsal_level``), so the agent meets the hardest worlds from the start instead of
+only after the last promotion. Those episodes do not enter the promotion window, which
+counts episodes at the current level only.
 """
 
 from __future__ import annotations
 
 from collections import deque
 
+import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-__all__ = ["LevelCurriculum", "CurriculumCallback"]
+__all__ = ["LevelCurriculum", "CurriculumCallback", "rehearsal_level"]
+
+
+def rehearsal_level(level: int, top: int, rehearse: float, rng: np.random.Generator) -> int:
+    """The level of the next episode: ``top`` with probability ``rehearse`` while below it, else ``level``."""
+    if rehearse > 0.0 and int(level) < int(top) and rng.random() < rehearse:
+        return int(top)
+    return int(level)
 
 
 class LevelCurriculum:
     """Promotion/demotion rule over a window of episode successes at the current level."""
 
     def __init__(self, levels=(1, 2, 3, 4), promote: float = 0.8, demote: float | None = None, window: int = 50,
-                 start: int | None = None):
+                 start: int | None = None, rehearse: float = 0.0):
         self.levels = [int(k) for k in levels]
         if not self.levels or sorted(set(self.levels)) != self.levels:
             raise ValueError(f"levels={levels!r} must be a non-empty increasing sequence")
@@ -32,10 +46,13 @@ class LevelCurriculum:
             raise ValueError(f"demote={demote!r} must lie in [0, promote)")
         if window < 1:
             raise ValueError(f"window={window!r} must be >= 1")
+        if not 0.0 <= rehearse < 1.0:
+            raise ValueError(f"rehearse={rehearse!r} must lie in [0, 1)")
         start = self.levels[0] if start is None else int(start)
         if start not in self.levels:
             raise ValueError(f"start={start!r} is not one of levels {self.levels}")
         self.promote, self.demote, self.window = float(promote), demote, int(window)
+        self.rehearse = float(rehearse)
         self.level = start
         self.history: deque[bool] = deque(maxlen=self.window)
 
@@ -58,6 +75,14 @@ class LevelCurriculum:
             return self._move(self.levels[i - 1])
         return None
 
+    @property
+    def top(self) -> int:
+        return self.levels[-1]
+
+    def episode_level(self, rng: np.random.Generator) -> int:
+        """The level to play the next episode at (the current one, or the top one when rehearsing)."""
+        return rehearsal_level(self.level, self.top, self.rehearse, rng)
+
     def _move(self, level: int) -> int:
         self.level = level
         self.history.clear()
@@ -72,11 +97,17 @@ class LevelCurriculum:
 
 
 class CurriculumCallback(BaseCallback):
-    """Applies a ``LevelCurriculum`` to an SB3 run's envs (``env_method("set_level", k)``)."""
+    """Applies a ``LevelCurriculum`` to an SB3 run's envs (``env_method("set_level", k)``).
 
-    def __init__(self, curriculum: LevelCurriculum, verbose: int = 0):
+    With rehearsal, each env that finishes an episode is given its own next level
+    (``episode_level``); SB3 vector envs reset at once on done, so that level applies
+    from the episode after the one just begun.
+    """
+
+    def __init__(self, curriculum: LevelCurriculum, seed: int = 0, verbose: int = 0):
         super().__init__(verbose)
         self.curriculum = curriculum
+        self.rng = np.random.default_rng(seed)
 
     def _on_training_start(self) -> None:
         self.training_env.env_method("set_level", self.curriculum.level)
@@ -89,5 +120,9 @@ class CurriculumCallback(BaseCallback):
                     self.training_env.env_method("set_level", new)
                     if self.verbose:
                         print(f"curriculum: level {new} at step {self.num_timesteps}")
+        if self.curriculum.rehearse > 0.0:
+            for i, done in enumerate(self.locals["dones"]):
+                if done:
+                    self.training_env.env_method("set_level", self.curriculum.episode_level(self.rng), indices=[i])
         self.logger.record("curriculum/level", self.curriculum.level)
         return True

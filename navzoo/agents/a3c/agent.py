@@ -13,6 +13,7 @@ failure handling) are the point of the reproduction.
 The trainer (this process) starts ``n_workers`` spawned worker processes and, with
 ``eval_milestones``, one evaluator process; it reads their messages, keeps the shared
 curriculum level, logs to TensorBoard (``rollout/ep_return``, ``rollout/success_rate``,
+``curriculum/top_level_success_rate`` (a curriculum's top-level episodes, rehearsal ones included),
 ``curriculum/level``, ``time/SPS``, ``train/policy_loss``, ``train/value_loss``,
 ``train/entropy``, ``train/learning_rate``, ``eval/success_rate``), shows a progress bar and writes checkpoints.
 A worker that raises stops the run with that worker's traceback (``WorkerError``) and no
@@ -164,7 +165,8 @@ class GRUA3C:
         counters = {"steps": ctx.Value("q", self.num_timesteps), "episodes": ctx.Value("q", self.num_episodes),
                     "level": ctx.Value("i", int(self.level or 0)), "final": ctx.Value("b", 0)}
         stop, messages = ctx.Event(), ctx.Queue()
-        hp = {**self.hp, "session": self.sessions, "learning_rate": self.learning_rate,
+        rehearsal = {"rehearse": self.curriculum.rehearse, "top_level": self.curriculum.top} if self.curriculum else {}
+        hp = {**self.hp, **rehearsal, "session": self.sessions, "learning_rate": self.learning_rate,
               "budget": ("episodes", total_episodes) if total_episodes is not None else ("steps", total_timesteps)}
         self.sessions += 1
         procs = [ctx.Process(target=worker_main, name=f"a3c-worker-{rank}", daemon=True,
@@ -177,7 +179,7 @@ class GRUA3C:
             evaluator = ctx.Process(target=evaluator_main, name="a3c-evaluator", daemon=True,
                                     args=(self.env_spec, self.model_kwargs, eval_cfg, self.model, counters, stop,
                                           messages))
-        window = {k: deque(maxlen=self.log_window) for k in ("return", "success", "length")}
+        window = {k: deque(maxlen=self.log_window) for k in ("return", "success", "length", "top_success")}
         target = total_episodes if total_episodes is not None else total_timesteps
         done_now = self.num_episodes if total_episodes is not None else self.num_timesteps
         bar = tqdm(total=target, initial=done_now, desc="a3c " + ("episodes" if total_episodes else "steps"),
@@ -215,8 +217,10 @@ class GRUA3C:
                 stats = msg[2]
                 self.num_episodes = max(self.num_episodes, stats["episode"])
                 self.num_timesteps = counters["steps"].value
-                for k in window:
+                for k in ("return", "success", "length"):
                     window[k].append(stats[k])
+                if self.curriculum is not None and stats["level"] == self.curriculum.top:
+                    window["top_success"].append(stats["success"])
                 if self.curriculum is not None:
                     new = self.curriculum.record(stats["success"], stats["level"])
                     if new is not None:
@@ -312,7 +316,10 @@ class GRUA3C:
         writer.add_scalar("rollout/success_rate", float(np.mean(window["success"])), step)
         writer.add_scalar("rollout/ep_length", float(np.mean(window["length"])), step)
         writer.add_scalar("rollout/episodes", self.num_episodes, step)
-        writer.add_scalar("curriculum/level", stats["level"], step)
+        # the shared level (a rehearsal episode's own level is the top one)
+        writer.add_scalar("curriculum/level", self.level if self.curriculum is not None else stats["level"], step)
+        if window["top_success"]:
+            writer.add_scalar("curriculum/top_level_success_rate", float(np.mean(window["top_success"])), step)
         writer.add_scalar("time/SPS", sps, step)
         for key in ("policy_loss", "value_loss", "entropy", "learning_rate"):
             writer.add_scalar(f"train/{key}", stats[key], step)
@@ -365,7 +372,8 @@ class GRUA3C:
             "level": self.level, "curriculum": self.curriculum.state_dict() if self.curriculum else None,
             "curriculum_args": None if self.curriculum is None else {
                 "levels": self.curriculum.levels, "promote": self.curriculum.promote,
-                "demote": self.curriculum.demote, "window": self.curriculum.window},
+                "demote": self.curriculum.demote, "window": self.curriculum.window,
+                "rehearse": self.curriculum.rehearse},
             "evaluations": self.evaluations,
         }
         tmp_path = path.with_suffix(path.suffix + ".tmp")

@@ -38,6 +38,7 @@ import torch
 
 from navzoo.agents.a3c.model import ActorCritic, to_tensor
 from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages
+from navzoo.callbacks.curriculum import rehearsal_level
 from navzoo.callbacks.milestones import play_episodes
 
 __all__ = ["make_env", "worker_main", "evaluator_main", "run_update", "set_env_level", "scale_action",
@@ -170,6 +171,14 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     return obs, hidden, done_info, len(rewards), float(sum(rewards)), losses
 
 
+def _episode_level(counters: dict, hp: dict, rng: np.random.Generator) -> int:
+    """The shared level, or the curriculum's top level for a rehearsal episode (``hp["rehearse"]``)."""
+    level = counters["level"].value
+    if hp.get("rehearse", 0.0) > 0.0 and level >= 1:
+        return rehearsal_level(level, hp["top_level"], hp["rehearse"], rng)
+    return level
+
+
 def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared: ActorCritic, optimizer,
                 counters: dict, stop, queue) -> None:
     """Body of worker ``rank``: play and update until ``stop`` is set."""
@@ -178,7 +187,8 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
         torch.manual_seed(hp["seed"] * 1000 + rank)
         env = make_env(env_spec)
         local = ActorCritic(env.observation_space, env.action_space, **model_kwargs)
-        level = counters["level"].value
+        rng = np.random.default_rng([hp["seed"], rank, hp.get("session", 0)])  # rehearsal draws
+        level = _episode_level(counters, hp, rng)
         set_env_level(env, level)
         obs, _ = env.reset(seed=hp["seed"] * 1000 + rank + 100 * hp.get("session", 0))
         hidden = local.initial_state()
@@ -210,7 +220,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
                     "entropy": losses_sum[2] / updates, "learning_rate": lr, "seconds": time.perf_counter() - t0,
                 }
                 queue.put(("episode", rank, stats))
-                level = counters["level"].value
+                level = _episode_level(counters, hp, rng)
                 set_env_level(env, level)
                 obs, _ = env.reset()
                 hidden = local.initial_state()
