@@ -391,6 +391,16 @@ def test_learns_counts_and_curriculum_promotes(tmp_path):
     assert json.loads((tmp_path / "evaluations.json").read_text())[0]["success_rate"] == 1.0
     assert any((tmp_path / "tb").iterdir()) and (tmp_path / "checkpoint.pt").is_file()
     assert mp.active_children() == []
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    events = EventAccumulator(str(tmp_path / "tb"))
+    events.Reload()
+    levels = [e.value for e in events.Scalars("curriculum/level")]
+    assert levels[0] == 1 and levels[-1] == 3 and levels == sorted(levels)
+    assert all(e.value == 1.0 for e in events.Scalars("curriculum/top_level_success_rate"))
+    assert all(e.value == 1.0 for e in events.Scalars("curriculum/window_success_rate"))
+    tags = set(events.Tags()["scalars"])
+    assert {"rollout/success_rate", "time/SPS", "train/policy_loss", "eval/success_rate"} <= tags
 
 
 def test_resume_continues_from_the_checkpoint(tmp_path):

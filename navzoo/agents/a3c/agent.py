@@ -14,6 +14,7 @@ The trainer (this process) starts ``n_workers`` spawned worker processes and, wi
 ``eval_milestones``, one evaluator process; it reads their messages, keeps the shared
 curriculum level, logs to TensorBoard (``rollout/ep_return``, ``rollout/success_rate``,
 ``curriculum/top_level_success_rate`` (a curriculum's top-level episodes, rehearsal ones included),
+``curriculum/window_success_rate`` (the promotion window: episodes at the current level),
 ``curriculum/level``, ``time/SPS``, ``train/policy_loss``, ``train/value_loss``,
 ``train/entropy``, ``train/learning_rate``, ``eval/success_rate``), shows a progress bar and writes checkpoints.
 A worker that raises stops the run with that worker's traceback (``WorkerError``) and no
@@ -320,6 +321,8 @@ class GRUA3C:
         writer.add_scalar("curriculum/level", self.level if self.curriculum is not None else stats["level"], step)
         if window["top_success"]:
             writer.add_scalar("curriculum/top_level_success_rate", float(np.mean(window["top_success"])), step)
+        if self.curriculum is not None and self.curriculum.success_rate is not None:  # the promotion window
+            writer.add_scalar("curriculum/window_success_rate", self.curriculum.success_rate, step)
         writer.add_scalar("time/SPS", sps, step)
         for key in ("policy_loss", "value_loss", "entropy", "learning_rate"):
             writer.add_scalar(f"train/{key}", stats[key], step)
