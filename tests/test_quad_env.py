@@ -13,7 +13,7 @@ from navzoo.envs.quad.camera import CAMERA_OFFSET, zbuffer_to_depth
 from navzoo.envs.quad.config import QuadConfig
 from navzoo.envs.quad.controller import mixer_matrix, quat_to_euler, quat_to_matrix
 from navzoo.envs.quad.env import state_layout
-from navzoo.envs.quad.levels import LEVELS, Course, course_difficulty, generate_course
+from navzoo.envs.quad.levels import LEVELS, Course, course_difficulty, generate_course, nearest_obstacle
 from navzoo.envs.quad.render import depth_to_rgb
 from navzoo.envs.quad.reward import reward_terms
 from navzoo.envs.quad.vehicle import Quadrotor
@@ -97,6 +97,37 @@ def test_flight_into_a_wall_ends_with_collision():
     assert terminated and info["collision"] and not info["is_success"]
     assert info["reward_terms"]["clearance"] == -200.0
     assert 3.0 < info["position"][0] < 4.0
+    assert info["hit"] == "wall"
+
+
+@pytest.mark.parametrize("obstacles, kind", [
+    ({"trees": np.array([[4.0, 0.0, 0.4]])}, "tree"),
+    ({"boxes": np.array([[4.0, 0.0, 0.5, 0.5]])}, "box"),
+    ({"movers": np.array([[4.0, 0.0, 0.3, 0.0, 0.0]])}, "mover"),  # a mover standing still on the axis
+])
+def test_a_collision_names_what_it_hit(obstacles, kind):
+    env = gym.make("QuadDepthAvoid-v0")
+    _, info = env.reset(seed=0, options={"course": open_course(width=10.0, **obstacles)})
+    assert info["hit"] == ""
+    for _ in range(60):
+        *_, terminated, truncated, info = env.step(np.array([1.0, 0.0]))
+        if terminated or truncated:
+            break
+    assert info["collision"] and info["hit"] == kind
+
+
+def test_nearest_obstacle_by_hand():
+    course = Course(level=4, goal=np.array([20.0, 0.0]), width=12.0,
+                    trees=np.array([[5.0, 0.0, 0.5]]),
+                    boxes=np.array([[10.0, 3.0, 0.15, 2.0], [10.0, -3.0, 1.0, 1.0]]),
+                    movers=np.array([[15.0, 0.0, 0.3, 1.0, 0.0]]))
+    assert nearest_obstacle(course, [5.0, 2.0]) == ("tree", pytest.approx(1.5))
+    assert nearest_obstacle(course, [10.0, 0.5]) == ("wall", pytest.approx(0.5))  # 3 - 2 - 0.5
+    assert nearest_obstacle(course, [12.0, -3.0]) == ("box", pytest.approx(1.0))
+    assert nearest_obstacle(course, [11.5, -2.5]) == ("box", pytest.approx(np.hypot(0.5, 0.0)))
+    assert nearest_obstacle(course, [10.0, -3.2])[1] == pytest.approx(-0.8)  # inside: minus the depth
+    assert nearest_obstacle(course, [15.0, 2.0], t=2.0) == ("mover", pytest.approx(-0.3))  # moved to y = 2
+    assert nearest_obstacle(open_course(), [0.0, 0.0]) == ("", np.inf)
 
 
 def test_reaching_the_goal_succeeds():
@@ -106,7 +137,7 @@ def test_reaching_the_goal_succeeds():
         _, reward, terminated, truncated, info = env.step(np.array([0.0, 0.0]))
         if terminated or truncated:
             break
-    assert terminated and info["is_success"] and not info["collision"]
+    assert terminated and info["is_success"] and not info["collision"] and info["hit"] == ""
     assert info["reward_terms"]["goal"] == 200.0 and reward > 190.0
     assert info["path_length"] == pytest.approx(5.0 - 1.0, abs=0.3)
 

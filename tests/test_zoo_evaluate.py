@@ -40,6 +40,9 @@ def test_cell_metrics_on_hand_made_records():
     assert m["time_to_goal"] == 15.0 and m["path_length"] == 6.0  # successes only
     assert m["min_obstacle_dist"] == pytest.approx(0.45) and m["jerk"] == 2.0
     assert cell_metrics(recs[1:3])["time_to_goal"] is None
+    assert m["collision_hits"] == {}  # no env named a hit
+    hits = [{**r, "hit": h} for r, h in zip(recs, (None, "wall", None, None))] + [{**recs[1], "hit": "mover"}]
+    assert cell_metrics(hits)["collision_hits"] == {"mover": 0.2, "wall": 0.2}
     with pytest.raises(ValueError):
         cell_metrics([])
 

@@ -5,14 +5,16 @@ timeout, from the info flags every navzoo env reports), return, steps, time (s),
 length (m), the minimum over the episode of ``info["min_obstacle_dist"]`` (nav, m) and of
 ``info["min_depth"]`` (quad, m) where the env reports them (None otherwise), and jerk:
 the RMS of the second difference of the executed linear speed divided by dt^2 (m/s^3),
-with the angular counterpart (rad/s^3), where the env reports ``robot_velocity``. The
+with the angular counterpart (rad/s^3), where the env reports ``robot_velocity``; and
+``hit``, what a collision hit, where the env names it (``info["hit"]``, QuadDepthAvoid). The
 evaluation env gets the keywords of ``EVAL_KWARGS`` for its id (DynamicObstacleNav:
 ``oracle_info=True``, only to read the executed twist); the agent's observation is
 unchanged.
 
 Per cell (``cell_metrics``): the rate of every outcome; mean time to goal and mean path
 length over successful episodes (None without any); mean minimum obstacle distance, mean
-minimum depth and mean jerk over all episodes (None where not reported).
+minimum depth and mean jerk over all episodes (None where not reported); ``collision_hits``:
+the fraction of episodes ending in a collision with each kind of obstacle named.
 """
 
 from __future__ import annotations
@@ -76,6 +78,7 @@ def run_episode(env, policy, seed: int) -> dict[str, Any]:
         "seed": int(seed), "outcome": _outcome(info), "return": ret, "steps": steps, "time": float(info["time"]),
         "path_length": float(info["path_length"]) if "path_length" in info else None,
         "min_obstacle_dist": min_gap, "min_depth": min_depth, "jerk": jerk, "angular_jerk": angular_jerk,
+        "hit": info.get("hit") or None,
     }
 
 
@@ -120,6 +123,9 @@ def cell_metrics(records: list[dict]) -> dict[str, Any]:
         "jerk": _mean([r.get("jerk") for r in records]),
         "angular_jerk": _mean([r.get("angular_jerk") for r in records]),
         "return": _mean([r["return"] for r in records]),
+        # collisions by what they hit, as fractions of all episodes (envs that name it: QuadDepthAvoid)
+        "collision_hits": {k: float(np.mean([r.get("hit") == k for r in records]))
+                           for k in sorted({r["hit"] for r in records if r.get("hit")})},
     }
 
 

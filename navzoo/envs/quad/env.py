@@ -15,9 +15,9 @@ from navzoo.core.config import build_config, check_render_mode
 from navzoo.envs.quad.camera import DepthCamera
 from navzoo.envs.quad.config import QuadConfig
 from navzoo.envs.quad.controller import CascadedController, quat_to_euler, quat_to_matrix
-from navzoo.envs.quad.levels import LEVELS, Course, generate_course
+from navzoo.envs.quad.levels import LEVELS, Course, generate_course, nearest_obstacle
 from navzoo.envs.quad.reward import reward_terms
-from navzoo.envs.quad.vehicle import PHYSICS_DT, Quadrotor
+from navzoo.envs.quad.vehicle import BODY_HALF_EXTENTS, PHYSICS_DT, Quadrotor
 from navzoo.envs.quad.world import build_world, move_movers
 
 __all__ = ["QuadDepthAvoidEnv", "state_layout"]
@@ -113,7 +113,9 @@ class QuadDepthAvoidEnv(gym.Env):
     ``info["timeout"]``; the env owns its time limit.
 
     ``info`` every step: ``is_success``, ``collision``, ``out_of_bounds``, ``flipped``,
-    ``timeout``, ``time`` (s), ``level``, ``goal_distance`` (m), ``path_length``
+    ``timeout``, ``hit`` (on a collision: ``"ground"`` or the kind of the nearest obstacle,
+    ``"tree"`` / ``"box"`` / ``"wall"`` / ``"mover"``; else ``""``), ``time`` (s), ``level``,
+    ``goal_distance`` (m), ``path_length``
     (horizontal, m), ``min_depth`` (d_min of the central window, m), ``position``
     (world, m), ``reward_terms``.
 
@@ -252,7 +254,15 @@ class QuadDepthAvoidEnv(gym.Env):
                              heading_error=self._heading_error(pos, orn, vel), success=success, crash=crash,
                              timeout=timeout)
         flags = {"collision": collision, "out_of_bounds": bool(out), "flipped": bool(flipped), "timeout": timeout}
-        return obs, float(sum(terms.values())), terminated, timeout, self._info(d_min, flags, success, terms)
+        hit = self._hit(pos) if collision else ""
+        return obs, float(sum(terms.values())), terminated, timeout, self._info(d_min, flags, success, terms, hit)
+
+    def _hit(self, pos) -> str:
+        """What a collision at ``pos`` hit: the ground, or the kind of the nearest obstacle."""
+        if pos[2] < FLOOR + BODY_HALF_EXTENTS[2] + 0.05:
+            return "ground"
+        # the movers stood where _fly placed them at the start of this step
+        return nearest_obstacle(self.course, pos[:2], (self._steps - 1) * self.config.control_period)[0]
 
     def render(self):
         if self.render_mode != "rgb_array":
@@ -337,10 +347,11 @@ class QuadDepthAvoidEnv(gym.Env):
         obs = {"depth": self.camera.encode(measured), "state": np.clip(state, -1.0, 1.0).astype(np.float32)}
         return obs, d_min
 
-    def _info(self, d_min: float, flags: dict, success: bool, terms: dict | None) -> dict:
+    def _info(self, d_min: float, flags: dict, success: bool, terms: dict | None, hit: str = "") -> dict:
         return {
             "is_success": bool(success),
             **{k: bool(v) for k, v in flags.items()},
+            "hit": hit,
             "time": self._steps * self.config.control_period,
             "level": self.level,
             "goal_distance": self._goal_distance,

@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Level", "LEVELS", "Course", "generate_course", "course_occupancy", "course_difficulty"]
+__all__ = ["Level", "LEVELS", "Course", "generate_course", "course_occupancy", "course_difficulty", "nearest_obstacle",
+           "OBSTACLE_KINDS"]
 
 OBSTACLE_HEIGHT = 5.0  # every obstacle stands on the ground and is taller than the ceiling
 WALL_THICKNESS = 0.3
@@ -151,6 +152,37 @@ def generate_course(rng: np.random.Generator, level_id: int) -> Course:
         boxes=np.array(boxes).reshape(-1, 4),
         movers=np.array(movers).reshape(-1, 5),
     )
+
+
+OBSTACLE_KINDS = ("tree", "box", "wall", "mover")
+
+
+def nearest_obstacle(course: Course, xy, t: float = 0.0) -> tuple[str, float]:
+    """(kind, distance in m) of the obstacle whose footprint edge is nearest to point ``xy``.
+
+    Kinds are ``OBSTACLE_KINDS``: trees and movers are circles (movers at time ``t``, s),
+    boxes and walls rectangles (a wall is one of the two boxes of thickness
+    ``WALL_THICKNESS`` around a gap). The distance is negative inside a footprint. With
+    no obstacle at all the answer is ``("", inf)``. Used to name what a collision hit.
+    """
+    x, y = (float(v) for v in np.asarray(xy, dtype=float)[:2])
+    best: tuple[str, float] = ("", np.inf)
+    circles = [("tree", course.trees)]
+    if len(course.movers):
+        circles.append(("mover", np.c_[course.mover_positions(t), course.movers[:, 2]]))
+    for kind, c in circles:
+        if len(c):
+            d = np.hypot(c[:, 0] - x, c[:, 1] - y) - c[:, 2]
+            if d.min() < best[1]:
+                best = (kind, float(d.min()))
+    if len(course.boxes):
+        b = course.boxes
+        qx, qy = np.abs(x - b[:, 0]) - b[:, 2], np.abs(y - b[:, 1]) - b[:, 3]
+        d = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0)) + np.minimum(np.maximum(qx, qy), 0.0)
+        i = int(np.argmin(d))
+        if d[i] < best[1]:
+            best = ("wall" if np.isclose(b[i, 2], WALL_THICKNESS / 2.0) else "box", float(d[i]))
+    return best
 
 
 def course_occupancy(course: Course, xs: np.ndarray, ys: np.ndarray, movers_at: float | None = None) -> np.ndarray:
