@@ -71,6 +71,15 @@ def test_batched_predict_matches_single():
         np.testing.assert_array_equal(actions[i], ctrl.predict(o)[0])
 
 
+def test_a_depth_stack_is_read_by_its_newest_image():
+    ctrl = DepthReactiveController(LAYOUT)
+    old, new = observation(image_with_obstacle(slice(50, 64))), observation(image_with_obstacle(slice(20, 34)))
+    stacked = {"depth": np.concatenate([old["depth"], new["depth"]]), "state": new["state"]}
+    np.testing.assert_array_equal(ctrl.predict(stacked)[0], ctrl.predict(new)[0])
+    batch = {k: np.stack([stacked[k], stacked[k]]) for k in stacked}
+    np.testing.assert_array_equal(ctrl.predict(batch)[0][1], ctrl.predict(new)[0])
+
+
 @pytest.mark.parametrize("kwargs", [{"stop": 0.5, "danger": 0.3}, {"band": (0.6, 0.3)}, {"width": 0}])
 def test_bad_parameters_raise(kwargs):
     with pytest.raises(ValueError):

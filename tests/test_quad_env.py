@@ -355,3 +355,29 @@ def test_readme_documents_every_config_key():
     section = readme[readme.index("## QuadDepthAvoid-v0"):]
     missing = [f.name for f in dataclasses.fields(QuadConfig) if f"`{f.name}`" not in section]
     assert not missing, f"README quad config table lacks {missing}"
+
+
+def test_depth_frames_stack_the_last_images_oldest_first():
+    import pickle
+
+    from gymnasium.utils.env_checker import check_env
+
+    course = open_course(width=10.0, boxes=np.array([[5.0, 0.0, 0.15, 5.0]]))
+    single, stacked = gym.make("QuadDepthAvoid-v0"), gym.make("QuadDepthAvoid-v0", depth_frames=3)
+    assert stacked.observation_space["depth"].shape == (3, 84, 84)
+    one, _ = single.reset(seed=0, options={"course": course})
+    obs, _ = stacked.reset(seed=0, options={"course": course})
+    assert obs in stacked.observation_space and all(np.array_equal(obs["depth"][k], one["depth"][0]) for k in range(3))
+    frames = [one["depth"][0]]
+    for _ in range(4):  # toward the wall: each image reads it closer
+        frames.append(single.step(np.array([1.0, 0.0]))[0]["depth"][0])
+        obs = stacked.step(np.array([1.0, 0.0]))[0]
+    np.testing.assert_array_equal(obs["depth"], np.stack(frames[-3:]))
+    upper = obs["depth"][:, 20, 42].astype(int)  # above the horizon: the wall, not the ground
+    assert upper[0] > upper[1] > upper[2]
+    clone = pickle.loads(pickle.dumps(stacked))
+    a = np.array([0.5, 0.2])
+    np.testing.assert_array_equal(stacked.step(a)[0]["depth"], clone.step(a)[0]["depth"])
+    check_env(gym.make("QuadDepthAvoid-v0", depth_frames=2).unwrapped, skip_render_check=True)
+    with pytest.raises(ValueError, match="depth_frames"):
+        gym.make("QuadDepthAvoid-v0", depth_frames=0)

@@ -59,6 +59,7 @@ class DepthReactiveController:
         """Actions (B, n) or (n,) for a Dict observation, one or batched; returns (action, state)."""
         depth = np.asarray(observation["depth"])
         single = depth.ndim == 3
+        depth = depth[..., -1:, :, :]  # the newest image of a stack (depth_frames > 1)
         scale = 255.0 if depth.dtype == np.uint8 else 1.0
         depth = np.atleast_3d(depth.reshape((-1, *depth.shape[-2:]))).astype(np.float64) / scale
         bearing = np.atleast_2d(np.asarray(observation["state"], dtype=np.float64))[:, self.bearing_index] * np.pi

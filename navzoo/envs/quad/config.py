@@ -52,6 +52,7 @@ class QuadConfig:
     near: float = bounded(0.05, 0.001, 1.0, "camera near plane (m)")
     max_depth: float = bounded(10.0, 0.5, 100.0, "depth is clipped to this range (m) and normalised by it")
     depth_dtype: str = choice("uint8", ("uint8", "float32"), "uint8 grey levels 0-255 (paper) or float32 in [0, 1]")
+    depth_frames: int = bounded(1, 1, 8, "depth images in the observation: the newest last, older ones before it")
     depth_noise: float = bounded(0.0, 0.0, 10.0, "Gaussian depth noise sigma (m)")
     depth_dropout: float = bounded(0.0, 0.0, 1.0, "probability a pixel reads no return (max depth)")
     camera_jitter: float = bounded(0.0, 0.0, 30.0, "camera pose jitter sigma per step (deg)")

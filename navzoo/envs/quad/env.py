@@ -71,7 +71,9 @@ class QuadDepthAvoidEnv(gym.Env):
       ``max_depth`` = 10 m and scaled to grey levels (the paper's format, ready for SB3's
       CNN); ``depth_dtype="float32"`` gives ``Box(0, 1, ..., float32)`` instead. Row 0 is
       the top of the image. Optional Gaussian noise, pixel dropout (reads max depth) and
-      camera-pose jitter.
+      camera-pose jitter. ``depth_frames=k`` stacks the last k images on the channel
+      axis, ``(k, 84, 84)``, oldest first (a reset repeats the first image), so that a
+      convolutional encoder sees obstacle motion directly.
     - ``state``: ``Box(-1, 1, (17,), float32)`` (18 with the climb action), clipped:
 
       | index | entry | scale |
@@ -146,10 +148,11 @@ class QuadDepthAvoidEnv(gym.Env):
         n_act = 3 if cfg.climb_action else 2
         self.action_space = spaces.Box(-1.0, 1.0, (n_act,), np.float32)
         size = cfg.image_size
+        frames = cfg.depth_frames
         if cfg.depth_dtype == "uint8":
-            depth_space = spaces.Box(0, 255, (1, size, size), np.uint8)
+            depth_space = spaces.Box(0, 255, (frames, size, size), np.uint8)
         else:
-            depth_space = spaces.Box(0.0, 1.0, (1, size, size), np.float32)
+            depth_space = spaces.Box(0.0, 1.0, (frames, size, size), np.float32)
         self.state_layout = state_layout(cfg)
         self.observation_space = spaces.Dict({
             "depth": depth_space,
@@ -344,7 +347,14 @@ class QuadDepthAvoidEnv(gym.Env):
             [self._goal_distance / DISTANCE_SCALE, self._goal_bearing(pos, orn) / math.pi],
             [1.0 - self._steps / cfg.max_steps] if cfg.observe_time else [],
         ])
-        obs = {"depth": self.camera.encode(measured), "state": np.clip(state, -1.0, 1.0).astype(np.float32)}
+        depth = self.camera.encode(measured)
+        if cfg.depth_frames > 1:  # the last depth_frames images, oldest first; a reset repeats the first one
+            if self._steps == 0:
+                self._depth_stack = np.repeat(depth, cfg.depth_frames, axis=0)
+            else:
+                self._depth_stack = np.concatenate([self._depth_stack[1:], depth], axis=0)
+            depth = self._depth_stack.copy()
+        obs = {"depth": depth, "state": np.clip(state, -1.0, 1.0).astype(np.float32)}
         return obs, d_min
 
     def _info(self, d_min: float, flags: dict, success: bool, terms: dict | None, hit: str = "") -> dict:
