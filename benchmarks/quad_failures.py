@@ -1,0 +1,128 @@
+"""Why level-4 episodes fail: outcomes, what the collisions hit, and whether a hit mover was in view.
+
+    python benchmarks/quad_failures.py --runs benchmarks/checkpoints/quad_gru_a3c_cl_n20
+    python benchmarks/quad_failures.py --runs runs/quad_gru_a3c_cl_n20_f4/0 --episodes 50
+
+Each run (a ``navzoo train`` folder, or a checkpoint folder holding its ``config.yaml``)
+flies ``--episodes`` deterministic episodes on ``--level`` (4) with reset seeds from
+7,000,000: disjoint from the training seeds and from the milestone evaluator's
+5,000,000+. The table (``benchmarks/results/quad_failures.md``, or ``--out``) gives per
+run the success rate, the collision rate split by what was hit (``info["hit"]``), and for
+the collisions with movers how long the mover had been in the camera's view: its bearing
+from the heading, within half the field of view, in at least 10 of the last 20 steps
+(2 s at the default control period). Headings come from the quaternion in the
+observation's state; mover positions from the course record at ``info["time"]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from tqdm import tqdm
+
+import navzoo  # noqa: F401
+from navzoo.envs.quad.levels import OBSTACLE_KINDS
+from navzoo.zoo.evaluate import spec_from_run
+from navzoo.zoo.policies import make_policy
+
+ROOT = Path(__file__).resolve().parent
+SEED_BASE = 7_000_000
+HISTORY = 20  # steps looked back from a mover hit
+
+
+def yaw_of(quaternion) -> float:
+    """Heading (rad) of an (x, y, z, w) quaternion."""
+    x, y, z, w = (float(v) for v in quaternion)
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def bearings(positions: np.ndarray, yaws: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """Bearing (deg, left positive, in (-180, 180]) of ``targets`` (T, 2) from ``positions`` (T, 2) heading ``yaws``."""
+    d = np.asarray(targets, dtype=float) - np.asarray(positions, dtype=float)
+    angle = np.arctan2(d[:, 1], d[:, 0]) - np.asarray(yaws, dtype=float)
+    return np.degrees(np.arctan2(np.sin(angle), np.cos(angle)))
+
+
+def fly(run: str | Path, episodes: int, level: int = 4, seed_base: int = SEED_BASE, progress: bool = True) -> list:
+    """One record per episode: outcome, hit, and for a mover hit the steps of the last 2 s with it in view."""
+    spec, env_kwargs, _, _ = spec_from_run(run)
+    env = gym.make("QuadDepthAvoid-v0", **{**env_kwargs, "level": level})
+    policy = make_policy(spec, env)
+    layout = env.unwrapped.state_layout
+    q = slice(layout.index("qx"), layout.index("qw") + 1)
+    half_fov = env.unwrapped.config.fov / 2.0
+    records = []
+    for i in tqdm(range(episodes), desc=f"{run}", disable=not progress):
+        obs, info = env.reset(seed=seed_base + i)
+        course = env.unwrapped.course
+        state, start, done = None, np.ones((1,), dtype=bool), False
+        track = []  # (position, yaw, time of the step's physics) per step
+        while not done:
+            action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
+            start = np.zeros((1,), dtype=bool)
+            t_physics = info["time"]  # the movers stand where they were at the start of the step
+            obs, _, terminated, truncated, info = env.step(action)
+            track.append((np.asarray(info["position"][:2]), yaw_of(obs["state"][q]), t_physics))
+            done = terminated or truncated
+        outcome = next((k for k in ("is_success", "collision", "out_of_bounds", "flipped", "timeout") if info[k]),
+                       "timeout")
+        record = {"seed": seed_base + i, "outcome": outcome, "hit": info["hit"] or None, "in_view": None}
+        if info["hit"] == "mover":
+            recent = track[-HISTORY:]
+            pos = np.array([r[0] for r in recent])
+            movers = np.array([course.mover_positions(r[2]) for r in recent])  # (T, K, 2)
+            k = int(np.argmin(np.hypot(*(movers[-1] - pos[-1]).T)))
+            seen = np.abs(bearings(pos, np.array([r[1] for r in recent]), movers[:, k])) <= half_fov
+            record["in_view"] = int(seen.sum())
+        records.append(record)
+    env.close()
+    return records
+
+
+def _share(records: list, predicate) -> str:
+    return f"{sum(map(predicate, records)) / len(records):.2f}"
+
+
+def table_row(name: str, records: list) -> str:
+    """One markdown row: episodes, success, collision, collision by kind, movers in view, other endings."""
+    movers = [r for r in records if r["hit"] == "mover"]
+    seen = sum(r["in_view"] >= HISTORY // 2 for r in movers)
+    cells = [_share(records, lambda r: r["outcome"] == "is_success"),
+             _share(records, lambda r: r["outcome"] == "collision"),
+             *(_share(records, lambda r, k=k: r["hit"] == k) for k in OBSTACLE_KINDS),
+             f"{seen} of {len(movers)}",
+             _share(records, lambda r: r["outcome"] not in ("is_success", "collision"))]
+    return f"| {name} | {len(records)} | " + " | ".join(cells) + " |"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", nargs="+", required=True, help="run or checkpoint folders (with config.yaml)")
+    ap.add_argument("--episodes", type=int, default=100)
+    ap.add_argument("--level", type=int, default=4)
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "quad_failures.md")
+    args = ap.parse_args(argv)
+    if args.episodes < 1:
+        raise SystemExit(f"--episodes={args.episodes} must be >= 1")
+    lines = [f"# QuadDepthAvoid-v0: how level-{args.level} episodes end", "",
+             f"`python benchmarks/quad_failures.py --runs ... --episodes {args.episodes}`; deterministic "
+             f"episodes, reset seeds from {SEED_BASE:,}. Rates are fractions of all episodes; \"mover in view\" "
+             f"counts the mover hits whose mover was within half the field of view in >= {HISTORY // 2} of the "
+             f"last {HISTORY} steps.", "",
+             "| run | episodes | success | collision | " + " | ".join(f"hit {k}" for k in OBSTACLE_KINDS)
+             + " | mover in view | other (time-out, out of bounds, flipped) |",
+             "|---|---:|---:|---:|" + "---:|" * len(OBSTACLE_KINDS) + "---:|---:|"]
+    for run in args.runs:
+        lines.append(table_row(str(run), fly(run, args.episodes, args.level)))
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

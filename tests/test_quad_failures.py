@@ -1,0 +1,35 @@
+"""benchmarks/quad_failures.py: headings, bearings, the failure table of a checkpoint."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from .zoo_helpers import load_benchmark
+
+CHECKPOINT = "benchmarks/checkpoints/quad_gru_a3c_cl_n20"
+
+
+def test_yaw_and_bearings_by_hand():
+    qf = load_benchmark("quad_failures")
+    half = math.sqrt(0.5)
+    assert qf.yaw_of([0.0, 0.0, 0.0, 1.0]) == pytest.approx(0.0)
+    assert qf.yaw_of([0.0, 0.0, half, half]) == pytest.approx(math.pi / 2)  # 90 deg about z
+    b = qf.bearings(np.array([[0.0, 0.0], [1.0, 1.0], [0.0, 0.0]]), np.array([0.0, math.pi / 2, math.pi]),
+                    np.array([[1.0, 1.0], [1.0, 3.0], [1.0, 0.0]]))
+    np.testing.assert_allclose(np.abs(b), [45.0, 0.0, 180.0], atol=1e-9)  # behind: +-180
+
+
+def test_table_of_a_checkpoint(tmp_path):
+    qf = load_benchmark("quad_failures")
+    out = tmp_path / "f.md"
+    assert qf.main(["--runs", CHECKPOINT, "--episodes", "3", "--out", str(out)]) == 0
+    row = [line for line in out.read_text().splitlines() if line.startswith(f"| {CHECKPOINT}")][0]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[1] == "3" and len(cells) == 10
+    success, collision, *hits = (float(c) for c in cells[2:8])
+    assert sum(hits) <= collision + 1e-9 and 0.0 <= success <= 1.0 - collision + 1e-9  # ground hits are not split
+    with pytest.raises(SystemExit, match="episodes"):
+        qf.main(["--runs", CHECKPOINT, "--episodes", "0"])
