@@ -26,6 +26,7 @@ from tqdm import tqdm
 
 import navzoo  # noqa: F401
 from navzoo.envs.quad.levels import OBSTACLE_KINDS
+from navzoo.zoo.episodes import episode_outcome
 from navzoo.zoo.evaluate import spec_from_run
 from navzoo.zoo.policies import make_policy
 
@@ -68,9 +69,7 @@ def fly(run: str | Path, episodes: int, level: int = 4, seed_base: int = SEED_BA
             obs, _, terminated, truncated, info = env.step(action)
             track.append((np.asarray(info["position"][:2]), yaw_of(obs["state"][q]), t_physics))
             done = terminated or truncated
-        outcome = next((k for k in ("is_success", "collision", "out_of_bounds", "flipped", "timeout") if info[k]),
-                       "timeout")
-        record = {"seed": seed_base + i, "outcome": outcome, "hit": info["hit"] or None, "in_view": None}
+        record = {"seed": seed_base + i, "outcome": episode_outcome(info), "hit": info["hit"] or None, "in_view": None}
         if info["hit"] == "mover":
             recent = track[-HISTORY:]
             pos = np.array([r[0] for r in recent])
@@ -91,11 +90,11 @@ def table_row(name: str, records: list) -> str:
     """One markdown row: episodes, success, collision, collision by kind, movers in view, other endings."""
     movers = [r for r in records if r["hit"] == "mover"]
     seen = sum(r["in_view"] >= HISTORY // 2 for r in movers)
-    cells = [_share(records, lambda r: r["outcome"] == "is_success"),
+    cells = [_share(records, lambda r: r["outcome"] == "success"),
              _share(records, lambda r: r["outcome"] == "collision"),
              *(_share(records, lambda r, k=k: r["hit"] == k) for k in OBSTACLE_KINDS),
              f"{seen} of {len(movers)}",
-             _share(records, lambda r: r["outcome"] not in ("is_success", "collision"))]
+             _share(records, lambda r: r["outcome"] not in ("success", "collision"))]
     return f"| {name} | {len(records)} | " + " | ".join(cells) + " |"
 
 

@@ -27,7 +27,8 @@ import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
 
-__all__ = ["run_episode", "run_episodes", "cell_metrics", "evaluate_cells", "OUTCOMES", "EVAL_KWARGS"]
+__all__ = ["run_episode", "run_episodes", "cell_metrics", "evaluate_cells", "episode_outcome", "OUTCOMES",
+           "EVAL_KWARGS"]
 
 #: episode outcomes, in the order the info flags are read (success wins over none: they exclude each other)
 OUTCOMES = ("success", "collision", "out_of_bounds", "flipped", "timeout")
@@ -38,7 +39,8 @@ _FLAGS = {"success": "is_success", "collision": "collision", "out_of_bounds": "o
 EVAL_KWARGS = {"DynamicObstacleNav-v0": {"oracle_info": True}}
 
 
-def _outcome(info: dict) -> str:
+def episode_outcome(info: dict) -> str:
+    """The outcome (one of ``OUTCOMES``) of an episode from its last info."""
     for name in OUTCOMES:
         if info.get(_FLAGS[name], False):
             return name
@@ -75,7 +77,7 @@ def run_episode(env, policy, seed: int) -> dict[str, Any]:
         second = np.diff(np.array(twists), n=2, axis=0) / dt**2
         jerk, angular_jerk = (float(v) for v in np.sqrt((second**2).mean(axis=0)))
     return {
-        "seed": int(seed), "outcome": _outcome(info), "return": ret, "steps": steps, "time": float(info["time"]),
+        "seed": int(seed), "outcome": episode_outcome(info), "return": ret, "steps": steps, "time": float(info["time"]),
         "path_length": float(info["path_length"]) if "path_length" in info else None,
         "min_obstacle_dist": min_gap, "min_depth": min_depth, "jerk": jerk, "angular_jerk": angular_jerk,
         "hit": info.get("hit") or None,
