@@ -70,3 +70,32 @@ def counting_env(**kwargs) -> CountingEnv:
 
 def failing_env() -> FailingEnv:
     return FailingEnv()
+
+
+class MovingBarEnv(gym.Env):
+    """A (1, 36, 36) depth image (the smallest the A3C conv encoder takes), far (1.0) but
+    for a near bar 6 pixels wide (0.2) that moves 6 pixels right per step (wrapping) from a
+    random start; episodes of 8 steps, reward 0. The next
+    image is a function of the current one, so a next-depth predictor can learn it."""
+
+    size, speed = 36, 6
+
+    def __init__(self):
+        self.observation_space = spaces.Dict({"depth": spaces.Box(0.0, 1.0, (1, self.size, self.size), np.float32),
+                                              "state": spaces.Box(-1.0, 1.0, (1,), np.float32)})
+        self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self.column, self.t = 0, 0
+
+    def _obs(self):
+        depth = np.ones((1, self.size, self.size), np.float32)
+        depth[0, :, (self.column + np.arange(6)) % self.size] = 0.2
+        return {"depth": depth, "state": np.zeros(1, np.float32)}
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.column, self.t = int(self.np_random.integers(self.size)), 0
+        return self._obs(), {}
+
+    def step(self, action):
+        self.column, self.t = (self.column + self.speed) % self.size, self.t + 1
+        return self._obs(), 0.0, False, self.t >= 8, {}

@@ -16,7 +16,8 @@ curriculum level, logs to TensorBoard (``rollout/ep_return``, ``rollout/success_
 ``curriculum/top_level_success_rate`` (a curriculum's top-level episodes, rehearsal ones included),
 ``curriculum/window_success_rate`` (the promotion window: episodes at the current level),
 ``curriculum/level``, ``time/SPS``, ``train/policy_loss``, ``train/value_loss``,
-``train/entropy``, ``train/learning_rate``, ``eval/success_rate``), shows a progress bar and writes checkpoints.
+``train/entropy``, ``train/learning_rate``, ``train/depth_loss`` (with ``depth_prediction``),
+``eval/success_rate``), shows a progress bar and writes checkpoints.
 A worker that raises stops the run with that worker's traceback (``WorkerError``) and no
 process left behind; Ctrl-C (or SIGTERM) writes a checkpoint and stops; ``learn(resume=True)`` in the
 same ``log_dir`` continues from the newest checkpoint.
@@ -92,6 +93,7 @@ class GRUA3C:
                  value_loss: str = "mse",
                  hidden_size: int = 256, recurrent: bool | None = None, init_log_std: float = -0.5,
                  separate_critic: bool = False, normalize_vector: bool = False, distribution: str = "gaussian",
+                 depth_prediction: int = 0, depth_coef: float = 1.0,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
                  eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100):
@@ -111,6 +113,8 @@ class GRUA3C:
             raise ValueError(f"gae_lambda={gae_lambda!r} must lie in [0, 1]")
         if value_loss not in VALUE_LOSSES:
             raise ValueError(f"value_loss={value_loss!r} must be one of {list(VALUE_LOSSES)}")
+        if not depth_coef >= 0:
+            raise ValueError(f"depth_coef={depth_coef!r} must be >= 0")
         self.env_spec = _env_spec(env)
         probe = make_env(self.env_spec)
         self.observation_space, self.action_space = probe.observation_space, probe.action_space
@@ -118,11 +122,12 @@ class GRUA3C:
         self.model_kwargs = {"recurrent": self.recurrent_default if recurrent is None else bool(recurrent),
                              "hidden_size": int(hidden_size), "init_log_std": float(init_log_std),
                              "separate_critic": bool(separate_critic), "normalize_vector": bool(normalize_vector),
-                             "distribution": str(distribution)}
+                             "distribution": str(distribution), "depth_prediction": depth_prediction}
         self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
                    "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
                    "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule),
-                   "gae_lambda": float(gae_lambda), "value_loss": str(value_loss), "seed": int(seed)}
+                   "gae_lambda": float(gae_lambda), "value_loss": str(value_loss), "depth_coef": float(depth_coef),
+                   "seed": int(seed)}
         self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
         self.curriculum = curriculum
         self.level = level if curriculum is None else curriculum.level
@@ -326,6 +331,8 @@ class GRUA3C:
         writer.add_scalar("time/SPS", sps, step)
         for key in ("policy_loss", "value_loss", "entropy", "learning_rate"):
             writer.add_scalar(f"train/{key}", stats[key], step)
+        if self.model.depth_prediction:
+            writer.add_scalar("train/depth_loss", stats["depth_loss"], step)
 
     # ------------------------------------------------------------------ inference
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):

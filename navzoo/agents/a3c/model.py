@@ -27,6 +27,16 @@ head starts at alpha = beta = 1.1 (std 0.56 on [-1, 1], near the Gaussian's 0.61
 deterministic action is the Beta's mean. torch's ``TransformedDistribution`` has no
 entropy, hence :class:`BoxBeta`.
 
+``depth_prediction=p`` (p > 0; needs an image part) adds an auxiliary head that predicts
+the next step's depth image, min-pooled over p x p cells (the nearest surface in each
+cell), from the core's output and the action taken: an MLP (core + action -> 256 -> cells,
+sigmoid). The worker adds its squared error to the loss (``depth_coef``), so the conv
+encoder and the GRU are trained to model how the view moves, movers included. This is the
+depth-prediction auxiliary task of Mirowski et al. (2017, "Learning to Navigate in Complex
+Environments", A3C with an LSTM), there predicted from RGB; our input already is depth, so
+the target is the next image, which only a model of the motion can predict. Not the
+paper's: its loss is the A3C loss alone.
+
 Any env with a Box observation (a vector, or an image in channels-first layout) or a Dict
 of one image and one vector, and a Box action, fits. uint8 images are scaled by 1/255.
 """
@@ -39,7 +49,8 @@ from gymnasium import spaces
 from torch import nn
 from torch.distributions import Beta, Normal
 
-__all__ = ["ActorCritic", "BoxBeta", "DISTRIBUTIONS", "ObservationLayout", "observation_layout", "to_tensor"]
+__all__ = ["ActorCritic", "BoxBeta", "DISTRIBUTIONS", "ObservationLayout", "depth_target", "observation_layout",
+           "to_tensor"]
 
 DISTRIBUTIONS = ("gaussian", "beta")
 _BETA_START = 1.1  # alpha = beta at initialisation
@@ -93,6 +104,16 @@ def to_tensor(layout: ObservationLayout, obs, batched: bool) -> tuple[torch.Tens
         image = image.float() / 255.0 if layout.image_is_uint8 else image.float()
     vector = part(layout.vector_key, 1)
     return image, (vector.float() if vector is not None else None)
+
+
+def depth_target(image: torch.Tensor, pool: int) -> torch.Tensor:
+    """The auxiliary task's target from a batch of images (B, c, h, w): the newest channel
+    (the last one of a depth stack) min-pooled over ``pool`` x ``pool`` cells, flattened to
+    (B, (h // pool) * (w // pool))."""
+    if pool < 1:
+        raise ValueError(f"pool={pool!r} must be >= 1")
+    newest = image[:, -1:]
+    return (-nn.functional.max_pool2d(-newest, pool)).flatten(1)
 
 
 class BoxBeta:
@@ -164,7 +185,7 @@ class ActorCritic(nn.Module):
 
     def __init__(self, observation_space: spaces.Space, action_space: spaces.Space, recurrent: bool = True,
                  hidden_size: int = 256, init_log_std: float = -0.5, separate_critic: bool = False,
-                 normalize_vector: bool = False, distribution: str = "gaussian"):
+                 normalize_vector: bool = False, distribution: str = "gaussian", depth_prediction: int = 0):
         super().__init__()
         if distribution not in DISTRIBUTIONS:
             raise ValueError(f"distribution={distribution!r} must be one of {list(DISTRIBUTIONS)}")
@@ -203,6 +224,19 @@ class ActorCritic(nn.Module):
         self.value = nn.Linear(self.hidden_size, 1)
         nn.init.orthogonal_(self.value.weight, 1.0)
         nn.init.zeros_(self.value.bias)
+        if int(depth_prediction) != depth_prediction or depth_prediction < 0:
+            raise ValueError(f"depth_prediction={depth_prediction!r} must be an integer >= 0 (0: off)")
+        self.depth_prediction = int(depth_prediction)
+        if self.depth_prediction:  # registered last, so models without the head keep their parameter order
+            if self.layout.image_key is None:
+                raise ValueError(f"depth_prediction={depth_prediction} needs an image part; "
+                                 f"{observation_space} has none")
+            _, h, w = self.layout.image_shape
+            cells = (h // self.depth_prediction) * (w // self.depth_prediction)
+            if cells == 0:
+                raise ValueError(f"depth_prediction={depth_prediction} is larger than the {h} x {w} image")
+            self.depth_head = nn.Sequential(nn.Linear(self.hidden_size + n_act, 256), nn.ReLU(),
+                                            nn.Linear(256, cells), nn.Sigmoid())
 
     @property
     def state_size(self) -> int:
@@ -263,6 +297,17 @@ class ActorCritic(nn.Module):
     def forward(self, image, vector, hidden):
         """(policy parameters a, b, value, new hidden) for a batch: (tanh mean, log-std) or
         (alpha, beta); ``hidden`` is ignored by the dense core."""
+        return self.forward_features(image, vector, hidden)[:4]
+
+    def predict_next_depth(self, features: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """The auxiliary head's prediction of :func:`depth_target` of the next observation,
+        from the actor's core output (``forward_features``) and the action taken."""
+        if not self.depth_prediction:
+            raise ValueError("predict_next_depth needs a model built with depth_prediction > 0")
+        return self.depth_head(torch.cat([features, action], dim=1))
+
+    def forward_features(self, image, vector, hidden):
+        """``forward``'s (a, b, value, new hidden) and the actor's core output (B, hidden)."""
         if hidden.shape[-1] != self.state_size:
             raise ValueError(f"hidden state has width {hidden.shape[-1]}; this model carries {self.state_size}")
         if vector is not None:
@@ -276,6 +321,6 @@ class ActorCritic(nn.Module):
             h = torch.cat([h_actor, h_critic], dim=1)
         value = self.value(critic_out).squeeze(1)
         if self.distribution == "gaussian":
-            return torch.tanh(self.mean(out)), self.log_std.expand(out.shape[0], -1), value, h
+            return torch.tanh(self.mean(out)), self.log_std.expand(out.shape[0], -1), value, h, out
         alpha, beta = (1.0 + nn.functional.softplus(self.concentration(out))).chunk(2, dim=1)
-        return alpha, beta, value, h
+        return alpha, beta, value, h, out

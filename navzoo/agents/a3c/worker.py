@@ -7,7 +7,9 @@ truncation, 0 on termination), and the loss
 
     L = -sum log pi(a_t|s_t) A_t - entropy_coef sum H_t + value_coef sum (R_t - V(s_t))^2 / 2
 
-with A_t = R_t - V(s_t) detached (or, with ``gae_lambda`` < 1, the GAE advantage and its
+(plus ``depth_coef`` times the auxiliary next-depth loss, sum_t mean_cells (d^_t - d_{t+1})^2
+with d_{t+1} = ``depth_target`` of the next observation, when the model has
+``depth_prediction``), with A_t = R_t - V(s_t) detached (or, with ``gae_lambda`` < 1, the GAE advantage and its
 TD(lambda) target R_t = A_t + V(s_t)), the squared error optionally a Huber loss
 (``value_loss="huber"``), and the rewards multiplied by ``reward_scale`` (the quad's
 +-200 terms would otherwise make the critic's gradient swamp the policy's under clipping).
@@ -36,7 +38,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from navzoo.agents.a3c.model import ActorCritic, to_tensor
+from navzoo.agents.a3c.model import ActorCritic, depth_target, to_tensor
 from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages
 from navzoo.callbacks.curriculum import rehearsal_level
 from navzoo.callbacks.milestones import play_episodes
@@ -115,18 +117,19 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     """One n-step rollout and update.
 
     Returns (obs, hidden, finished-episode info or None, steps, reward sum, (policy loss,
-    value loss, mean entropy)).
+    value loss, mean entropy, mean auxiliary depth loss (0 without the head))).
     """
     local.load_state_dict(shared.state_dict())
     hidden = hidden.detach()
     log_probs, values, entropies, rewards, vectors = [], [], [], [], []
+    depth_errors = []  # per step: mean squared error of the next-depth prediction
     terminated = truncated = False
     info: dict[str, Any] = {}
     for _ in range(hp["n_steps"]):
         image, vector = to_tensor(local.layout, obs, batched=False)
         if local.normalize_vector:
             vectors.append(vector)
-        a, b, value, hidden = local(image, vector, hidden)
+        a, b, value, hidden, features = local.forward_features(image, vector, hidden)
         dist = local.action_distribution(a, b)
         action = dist.sample()
         log_probs.append(dist.log_prob(action).sum())
@@ -134,6 +137,10 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
         values.append(value[0])
         obs, reward, terminated, truncated, info = env.step(scale_action(env.action_space, action[0]))
         rewards.append(float(reward))
+        if local.depth_prediction:
+            target = depth_target(to_tensor(local.layout, obs, batched=False)[0], local.depth_prediction)
+            predicted = local.predict_next_depth(features, action.detach().clamp(-1.0, 1.0))
+            depth_errors.append((predicted - target).pow(2).mean())
         if terminated or truncated:
             break
     last_value = 0.0
@@ -153,6 +160,9 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     value_loss = value_loss_sum(values_t, returns, hp.get("value_loss", "mse"))
     entropy = torch.stack(entropies).sum()
     loss = policy_loss + hp["value_coef"] * value_loss - hp["entropy_coef"] * entropy
+    depth_loss = torch.stack(depth_errors).sum() if depth_errors else torch.zeros(())
+    if depth_errors:
+        loss = loss + hp.get("depth_coef", 1.0) * depth_loss
     local.zero_grad(set_to_none=True)
     loss.backward()
     torch.nn.utils.clip_grad_norm_(local.parameters(), hp["max_grad_norm"])
@@ -164,7 +174,8 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     if local.normalize_vector:  # the raw vectors of this rollout join the shared running statistics
         shared.update_vector_stats(torch.cat(vectors))
     local.zero_grad(set_to_none=True)
-    losses = (float(policy_loss.detach()), float(value_loss.detach()), float(entropy.detach()) / len(rewards))
+    losses = (float(policy_loss.detach()), float(value_loss.detach()), float(entropy.detach()) / len(rewards),
+              float(depth_loss.detach()) / len(rewards))
     done_info = None
     if terminated or truncated:
         done_info = {"terminated": terminated, "truncated": truncated, **info}
@@ -192,7 +203,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
         set_env_level(env, level)
         obs, _ = env.reset(seed=hp["seed"] * 1000 + rank + 100 * hp.get("session", 0))
         hidden = local.initial_state()
-        ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(3), 0
+        ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(4), 0
         t0 = time.perf_counter()
         parent = mp.parent_process()
         while not stop.is_set():
@@ -217,14 +228,15 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
                     "success": bool(done.get("is_success", False)), "level": int(done.get("level", level)),
                     "terminated": bool(done["terminated"]), "truncated": bool(done["truncated"]),
                     "policy_loss": losses_sum[0] / updates, "value_loss": losses_sum[1] / updates,
-                    "entropy": losses_sum[2] / updates, "learning_rate": lr, "seconds": time.perf_counter() - t0,
+                    "entropy": losses_sum[2] / updates, "depth_loss": losses_sum[3] / updates,
+                    "learning_rate": lr, "seconds": time.perf_counter() - t0,
                 }
                 queue.put(("episode", rank, stats))
                 level = _episode_level(counters, hp, rng)
                 set_env_level(env, level)
                 obs, _ = env.reset()
                 hidden = local.initial_state()
-                ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(3), 0
+                ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(4), 0
     except Exception:
         queue.put(("error", f"worker {rank}", traceback.format_exc()))
 

@@ -20,6 +20,8 @@ model:
   separate_critic: false  # true: the critic gets its own conv / dense / GRU trunk
   normalize_vector: false # true: running mean / std standardisation of the state vector (VecNormalize-style)
   distribution: gaussian  # or beta: a Beta policy on the action box (Chou et al. 2017), no clipping
+  depth_prediction: 0     # p > 0: auxiliary head predicting the next depth image min-pooled over p x p cells
+  depth_coef: 1.0         # weight of that head's squared error in the loss
   checkpoint_every: 250   # episodes
 curriculum: null          # e.g. {levels: [1, 2, 3, 4], promote: 0.75, demote: null, window: 100}
 evaluation:               # the evaluator process: deterministic episodes on this level at each milestone
