@@ -259,6 +259,33 @@ def test_observe_time_appends_the_budget_left():
     assert "time_left" not in state_layout(gym.make("QuadDepthAvoid-v0").unwrapped.config)
 
 
+def test_observe_movers_gives_the_nearest_movers_in_the_yaw_frame():
+    env = gym.make("QuadDepthAvoid-v0", observe_movers=2, observe_time=True)
+    assert env.observation_space["state"].shape == (17 + 1 + 10,)
+    layout = env.unwrapped.state_layout
+    assert layout[17] == "time_left" and layout[18:23] == ["mover0_present", "mover0_x", "mover0_y", "mover0_vx",
+                                                            "mover0_vy"]
+    # a far mover at x 8 m moving +y at 0.5 m/s and a near one at x 3 m, y 1 m, moving -y;
+    # corridor 30 m wide, so neither bounces within the check
+    course = open_course(width=30.0, start_yaw=math.pi / 2,
+                         movers=np.array([[8.0, 0.0, 0.3, 0.5, 0.0], [3.0, 1.0, 0.3, -0.5, 0.0]]))
+    obs, _ = env.reset(seed=0, options={"course": course})
+    m = obs["state"][18:].reshape(2, 5)
+    # heading +y: yaw frame x = world y, yaw frame y = -world x
+    np.testing.assert_allclose(m[0], [1.0, 1.0 / 10, -3.0 / 10, -0.5, 0.0], atol=0.02)
+    np.testing.assert_allclose(m[1], [1.0, 0.0, -8.0 / 10, 0.5, 0.0], atol=0.02)
+    obs, *_ = env.step(np.array([-1.0, 0.0]))  # 0.1 s later the near mover is 5 cm lower in y
+    assert obs["state"][18 + 1] == pytest.approx((1.0 - 0.05 - env.unwrapped._state[0][1]) / 10, abs=0.01)
+    one = gym.make("QuadDepthAvoid-v0", observe_movers=2)
+    obs, _ = one.reset(seed=0, options={"course": open_course(movers=np.array([[3.0, 0.0, 0.3, 0.5, 0.0]]))})
+    np.testing.assert_array_equal(obs["state"][-5:], 0.0)  # a second slot with no mover reads all zeros
+    assert obs["state"][-10] == 1.0
+    obs, _ = one.reset(seed=0, options={"course": open_course()})
+    np.testing.assert_array_equal(obs["state"][-10:], 0.0)
+    with pytest.raises(ValueError, match="observe_movers"):
+        gym.make("QuadDepthAvoid-v0", observe_movers=9)
+
+
 def test_goal_bearing_and_distance_in_state():
     env = gym.make("QuadDepthAvoid-v0")
     course = open_course(goal=np.array([5.0, 5.0]), width=30.0)

@@ -32,6 +32,8 @@ class QuadConfig:
     yaw_rate_max: float = bounded(math.pi / 4, 0.01, 10.0, "yaw-rate command range +- (rad/s)")
     climb_action: bool = flag(False, "add a third action: climb rate in +- climb_rate_max")
     observe_time: bool = flag(False, "append the fraction of the step budget left to obs['state'] (Pardo et al. 2018)")
+    observe_movers: int = bounded(0, 0, 8, "privileged: append the k nearest movers (present, relative position, "
+                                  "velocity; body yaw frame) to obs['state']; not the paper's observation")
     climb_rate_max: float = bounded(0.5, 0.01, 5.0, "climb-rate command range +- (m/s) with climb_action")
     # flight
     altitude: float = bounded(1.5, 0.3, 10.0, "flight altitude held by the controller (m)")

@@ -27,6 +27,8 @@ VELOCITY_SCALE = 3.0  # m/s
 RATE_SCALE = 4.0  # rad/s
 ACCEL_SCALE = 20.0  # m/s^2
 DISTANCE_SCALE = 25.0  # m
+MOVER_RANGE = 10.0  # m; observed mover positions are divided by it (the depth range)
+MOVER_SPEED_SCALE = 1.0  # m/s
 CEILING = 4.5  # m; above it the episode ends out of bounds
 FLOOR = 0.1  # m
 BOUNDS_MARGIN = 1.0  # m beyond the corridor edges
@@ -39,7 +41,11 @@ def state_layout(config: QuadConfig) -> list[str]:
     if config.climb_action:
         names.append("prev_climb_action")
     names += ["goal_distance", "goal_bearing"]
-    return [*names, "time_left"] if config.observe_time else names
+    if config.observe_time:
+        names.append("time_left")
+    for k in range(config.observe_movers):
+        names += [f"mover{k}_{field}" for field in ("present", "x", "y", "vx", "vy")]
+    return names
 
 
 class QuadDepthAvoidEnv(gym.Env):
@@ -90,6 +96,12 @@ class QuadDepthAvoidEnv(gym.Env):
       The time-out ends the episode with a -200 penalty, so without ``time_left`` that
       penalty depends on a step count the agent cannot see; ``observe_time`` makes the
       state Markov again (Pardo et al. 2018, "Time limits in reinforcement learning").
+
+      With ``observe_movers=k`` (privileged, not the paper's observation: an upper bound
+      on what knowing the movers is worth), 5 entries per mover for the k nearest, nearest
+      first: present (1, or 0 with the rest 0 when there are fewer movers), position
+      relative to the vehicle in its yaw frame / 10 m, world velocity in that frame / 1 m/s,
+      where the movers stand during the next control period.
 
       ``state_layout(config)`` lists the names.
 
@@ -328,6 +340,24 @@ class QuadDepthAvoidEnv(gym.Env):
             direction = quat_to_euler(orn)[2]
         return float(wrap_angle(to_goal - direction))
 
+    def _mover_state(self, pos, orn) -> np.ndarray:
+        """``observe_movers`` entries: per nearest mover (present, x, y, vx, vy) in the yaw frame."""
+        k = self.config.observe_movers
+        out = np.zeros((k, 5))
+        if len(self.course.movers):
+            t, dt = self._steps * self.config.control_period, 1e-3
+            now = self.course.mover_positions(t)
+            velocity = (self.course.mover_positions(t + dt) - now) / dt  # the triangle wave's slope
+            yaw = quat_to_euler(orn)[2]
+            c, s = math.cos(yaw), math.sin(yaw)
+            to_yaw = np.array([[c, s], [-s, c]])  # world -> yaw frame
+            rel = (now - np.asarray(pos[:2])) @ to_yaw.T
+            order = np.argsort(np.hypot(rel[:, 0], rel[:, 1]))[:k]
+            out[:len(order), 0] = 1.0
+            out[:len(order), 1:3] = rel[order] / MOVER_RANGE
+            out[:len(order), 3:5] = (velocity @ to_yaw.T)[order] / MOVER_SPEED_SCALE
+        return out.ravel()
+
     def _observe(self) -> tuple[dict, float]:
         cfg = self.config
         pos, orn, vel, omega = self._state
@@ -346,6 +376,7 @@ class QuadDepthAvoidEnv(gym.Env):
             self._prev_action,
             [self._goal_distance / DISTANCE_SCALE, self._goal_bearing(pos, orn) / math.pi],
             [1.0 - self._steps / cfg.max_steps] if cfg.observe_time else [],
+            self._mover_state(pos, orn) if cfg.observe_movers else [],
         ])
         depth = self.camera.encode(measured)
         if cfg.depth_frames > 1:  # the last depth_frames images, oldest first; a reset repeats the first one
