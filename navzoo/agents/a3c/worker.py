@@ -125,8 +125,8 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     depth_errors = []  # per step: mean squared error of the next-depth prediction
     terminated = truncated = False
     info: dict[str, Any] = {}
+    image, vector = to_tensor(local.layout, obs, batched=False)
     for _ in range(hp["n_steps"]):
-        image, vector = to_tensor(local.layout, obs, batched=False)
         if local.normalize_vector:
             vectors.append(vector)
         a, b, value, hidden, features = local.forward_features(image, vector, hidden)
@@ -137,8 +137,9 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
         values.append(value[0])
         obs, reward, terminated, truncated, info = env.step(scale_action(env.action_space, action[0]))
         rewards.append(float(reward))
+        image, vector = to_tensor(local.layout, obs, batched=False)  # the next step's input (and target)
         if local.depth_prediction:
-            target = depth_target(to_tensor(local.layout, obs, batched=False)[0], local.depth_prediction)
+            target = depth_target(image, local.depth_prediction)
             predicted = local.predict_next_depth(features, action.detach().clamp(-1.0, 1.0))
             depth_errors.append((predicted - target).pow(2).mean())
         if terminated or truncated:
@@ -146,7 +147,6 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     last_value = 0.0
     if not terminated:
         with torch.no_grad():
-            image, vector = to_tensor(local.layout, obs, batched=False)
             last_value = float(local(image, vector, hidden)[2][0])
     scale = hp.get("reward_scale", 1.0)  # the critic learns scaled returns; reported rewards stay unscaled
     scaled = [scale * r for r in rewards]
