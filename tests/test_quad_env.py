@@ -13,7 +13,15 @@ from navzoo.envs.quad.camera import CAMERA_OFFSET, zbuffer_to_depth
 from navzoo.envs.quad.config import QuadConfig
 from navzoo.envs.quad.controller import mixer_matrix, quat_to_euler, quat_to_matrix
 from navzoo.envs.quad.env import state_layout
-from navzoo.envs.quad.levels import LEVELS, Course, course_difficulty, generate_course, nearest_obstacle
+from navzoo.envs.quad.levels import (
+    LEVEL_SETS,
+    LEVELS,
+    Course,
+    course_difficulty,
+    generate_course,
+    level_params,
+    nearest_obstacle,
+)
 from navzoo.envs.quad.render import depth_to_rgb
 from navzoo.envs.quad.reward import reward_terms
 from navzoo.envs.quad.vehicle import Quadrotor
@@ -186,6 +194,38 @@ def test_courses_keep_their_gaps_and_clear_start():
             assert (gaps >= lv.min_gap - 1e-9).all()
             assert (np.linalg.norm(centres, axis=1) - c.trees[:, 2] >= 1.5).all()
             assert len(c.movers) == lv.movers
+
+
+def test_early_movers_curriculum_adds_movers_below_the_top_level_only():
+    early = LEVEL_SETS["early_movers"]
+    assert early[4] == LEVELS[4] and early[1] == LEVELS[1]
+    for level, n in ((2, 1), (3, 2)):
+        assert early[level].movers == n and early[level].mover_speed == LEVELS[4].mover_speed
+    for level in LEVELS:
+        for seed in range(4):
+            std = generate_course(np.random.default_rng(seed), level)
+            alt = generate_course(np.random.default_rng(seed), level, "early_movers")
+            assert alt.levels == "early_movers" and std.levels == "standard"
+            # same static world from the same seed; only the movers differ
+            for part in ("goal", "trees", "boxes"):
+                np.testing.assert_array_equal(getattr(alt, part), getattr(std, part))
+            assert len(alt.movers) == early[level].movers
+            if level in (1, 4):
+                np.testing.assert_array_equal(alt.movers, std.movers)
+            else:
+                assert np.all(np.abs(alt.movers[:, 3]) == LEVELS[4].mover_speed)
+            assert course_difficulty(alt)["obstacles"] == course_difficulty(std)["obstacles"] + len(alt.movers) - len(
+                std.movers)
+    env = gym.make("QuadDepthAvoid-v0", levels="early_movers", level=3)
+    env.reset(seed=0)
+    assert len(env.unwrapped.course.movers) == 2 and env.unwrapped.course.levels == "early_movers"
+    env.close()
+    with pytest.raises(ValueError, match="levels"):
+        gym.make("QuadDepthAvoid-v0", levels="paper")
+    with pytest.raises(ValueError, match="levels='paper'"):
+        generate_course(np.random.default_rng(0), 2, "paper")
+    with pytest.raises(ValueError, match="level=0"):
+        level_params(0, "early_movers")
 
 
 def test_movers_bounce_inside_the_corridor():

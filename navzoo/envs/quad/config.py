@@ -25,6 +25,8 @@ class QuadConfig:
 
     # curriculum
     level: int = bounded(1, 1, 4, "curriculum level the episodes start in (1 easiest, 4 hardest)")
+    levels: str = choice("standard", ("standard", "early_movers"), "curriculum the level numbers refer to: "
+                         "'early_movers' adds movers to levels 2-3 (ours); level 4 is the same in both")
     max_steps: int = bounded(200, 1, 100_000, "step budget; the env truncates with info['timeout'] (paper: 200)")
     # action
     speed_range: tuple = bounded((0.05, 0.25), 0.0, 10.0, "forward speed command range in paper units")

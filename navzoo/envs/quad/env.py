@@ -216,7 +216,7 @@ class QuadDepthAvoidEnv(gym.Env):
                 raise ValueError(f"options['course'] must be a navzoo.envs.quad.levels.Course, got {type(course)}")
             self.course = course
         else:
-            self.course = generate_course(rng, self.level)
+            self.course = generate_course(rng, self.level, self.config.levels)
         yaw0 = float(rng.uniform(-0.3, 0.3))  # drawn always, so a course option leaves the stream unchanged
         self._yaw0 = yaw0 if self.course.start_yaw is None else float(self.course.start_yaw)
         self._build()

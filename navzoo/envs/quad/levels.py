@@ -7,18 +7,24 @@ corridor) fill the zone between start and goal. The four levels raise the densit
 obstacle size, the goal distance and the number of walls while narrowing the gaps
 (paper: "Env_Level 1-4 of increasing difficulty"; the numbers are ours).
 
+``LEVEL_SETS`` names alternative curricula over the same top level: ``"standard"``
+(``LEVELS``, the default) and ``"early_movers"``, whose levels 2 and 3 also hold one and
+two movers at the top level's speed so that dodging moving obstacles is practised before
+the top level (ours, not the paper's). Level 4 is the same in every set, so success on it
+stays comparable across curricula.
+
 Courses are plain numpy records so they can be generated, measured and pickled without
 a physics client; ``navzoo.envs.quad.world`` turns them into pybullet bodies.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-__all__ = ["Level", "LEVELS", "Course", "generate_course", "course_occupancy", "course_difficulty", "nearest_obstacle",
-           "OBSTACLE_KINDS"]
+__all__ = ["Level", "LEVELS", "LEVEL_SETS", "level_params", "Course", "generate_course", "course_occupancy",
+           "course_difficulty", "nearest_obstacle", "OBSTACLE_KINDS"]
 
 OBSTACLE_HEIGHT = 5.0  # every obstacle stands on the ground and is taller than the ceiling
 WALL_THICKNESS = 0.3
@@ -49,6 +55,16 @@ LEVELS: dict[int, Level] = {
     4: Level(18.0, 12.0, 0.09, (0.30, 0.60), 1.0, 4, (0.6, 1.6), 2, 3.5, 3, 0.5, 0.3),
 }
 
+LEVEL_SETS: dict[str, dict[int, Level]] = {
+    "standard": LEVELS,
+    "early_movers": {
+        1: LEVELS[1],
+        2: replace(LEVELS[2], movers=1, mover_speed=LEVELS[4].mover_speed),
+        3: replace(LEVELS[3], movers=2, mover_speed=LEVELS[4].mover_speed),
+        4: LEVELS[4],
+    },
+}
+
 
 @dataclass
 class Course:
@@ -61,6 +77,7 @@ class Course:
     boxes: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))  # (M, 4) x, y, half_x, half_y
     movers: np.ndarray = field(default_factory=lambda: np.zeros((0, 5)))  # (K, 5) x, y0, radius, vy, phase
     start_yaw: float | None = None  # heading at the start (rad); None draws it in +-0.3 rad
+    levels: str = "standard"  # the LEVEL_SETS entry ``level`` refers to
 
     def mover_positions(self, t: float) -> np.ndarray:
         """(K, 2) mover centres at time t: each bounces between the corridor edges."""
@@ -79,11 +96,22 @@ def _zone(level: Level) -> tuple[float, float]:
     return 2.5, level.goal_distance - 1.5
 
 
-def generate_course(rng: np.random.Generator, level_id: int) -> Course:
-    """Draw a course of ``level_id`` (1-4) with ``rng``; obstacles keep the level's gaps."""
-    if level_id not in LEVELS:
-        raise ValueError(f"level={level_id!r} is not one of {sorted(LEVELS)}")
-    lv = LEVELS[level_id]
+def level_params(level_id: int, levels: str = "standard") -> Level:
+    """The ``Level`` numbered ``level_id`` (1-4) of the curriculum ``levels`` (a ``LEVEL_SETS`` key)."""
+    if levels not in LEVEL_SETS:
+        raise ValueError(f"levels={levels!r} is not one of {sorted(LEVEL_SETS)}")
+    if level_id not in LEVEL_SETS[levels]:
+        raise ValueError(f"level={level_id!r} is not one of {sorted(LEVEL_SETS[levels])}")
+    return LEVEL_SETS[levels][level_id]
+
+
+def generate_course(rng: np.random.Generator, level_id: int, levels: str = "standard") -> Course:
+    """Draw a course of ``level_id`` (1-4) of curriculum ``levels`` with ``rng``; obstacles keep the level's gaps.
+
+    The static obstacles are drawn before the movers, so a level that differs from another
+    set's only in its movers gets the same trees, boxes and walls from the same seed.
+    """
+    lv = level_params(level_id, levels)
     half_w = lv.corridor_width / 2.0
     x0, x1 = _zone(lv)
     goal = np.array([lv.goal_distance, rng.uniform(-half_w / 3.0, half_w / 3.0)])
@@ -151,6 +179,7 @@ def generate_course(rng: np.random.Generator, level_id: int) -> Course:
         trees=np.array(trees).reshape(-1, 3),
         boxes=np.array(boxes).reshape(-1, 4),
         movers=np.array(movers).reshape(-1, 5),
+        levels=levels,
     )
 
 
@@ -210,8 +239,7 @@ def course_difficulty(course: Course, resolution: float = 0.1) -> dict[str, floa
     (lateral offsets across the middle half of the corridor) that hit an obstacle.
     ``obstacles``: number of obstacle bodies. ``goal_distance``: m.
     """
-    lv = LEVELS[course.level]
-    x0, x1 = _zone(lv)
+    x0, x1 = _zone(level_params(course.level, course.levels))
     half_w = course.width / 2.0
     xs = np.arange(x0, x1, resolution) + resolution / 2
     ys = np.arange(-half_w, half_w, resolution) + resolution / 2
