@@ -607,6 +607,43 @@ def test_policy_mean_stays_inside_the_action_box():
     assert mean.abs().max() <= 1.0 and mean.abs().min() > 0.99
 
 
+@pytest.mark.parametrize("mean_reg", [0.0, 0.05])
+def test_mean_reg_pulls_a_saturated_mean_back_into_the_box(mean_reg):
+    """A saturated tanh mean (pre-activation 6: 1 - tanh^2 = 2.5e-5) barely moves under the
+    policy gradient alone; the pre-activation penalty pulls it back by its own gradient."""
+    env = CountingEnv(terminate_at=None, truncate_at=None)
+    shared = ActorCritic(env.observation_space, env.action_space, recurrent=False, hidden_size=8)
+    local = ActorCritic(env.observation_space, env.action_space, recurrent=False, hidden_size=8)
+    with torch.no_grad():
+        shared.mean.bias.fill_(6.0)
+    opt = torch.optim.SGD(shared.parameters(), lr=0.01)
+    obs, _ = env.reset()
+    start = torch.as_tensor(obs)[None]
+
+    def pre_activation():  # of the mean at the start observation
+        with torch.no_grad():
+            return float(shared.mean(shared.forward_features(None, start, shared.initial_state())[4])[0, 0])
+
+    before = pre_activation()
+    hidden = local.initial_state()
+    torch.manual_seed(0)
+    for _ in range(10):
+        obs, hidden, *_ = run_update(local, shared, opt, env, obs, hidden, {**HP, "mean_reg": mean_reg})
+    if mean_reg:
+        # d/du of mean_reg u^2 = 0.6 at u = 6, summed over 5 steps: 3 per update on the bias alone
+        assert before - pre_activation() > 0.2
+    else:
+        assert abs(before - pre_activation()) < 0.02  # only the trunk's drift under the value loss
+
+
+def test_mean_reg_is_a_gaussian_option():
+    with pytest.raises(ValueError, match="mean_reg=-1.0"):
+        GRUA3C(functools.partial(counting_env), mean_reg=-1.0)
+    with pytest.raises(ValueError, match="distribution='gaussian'"):
+        GRUA3C(functools.partial(counting_env), mean_reg=1e-3, distribution="beta")
+    assert GRUA3C(functools.partial(counting_env), mean_reg=1e-3).hp["mean_reg"] == 1e-3
+
+
 def test_sigterm_stops_the_workers_too(tmp_path):
     proc = start_training(tmp_path, n_workers=2)
     children = subprocess.run(["pgrep", "-f", "-P", str(proc.pid), "spawn_main"], capture_output=True,

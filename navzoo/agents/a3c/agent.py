@@ -93,7 +93,7 @@ class GRUA3C:
                  value_loss: str = "mse",
                  hidden_size: int = 256, recurrent: bool | None = None, init_log_std: float = -0.5,
                  separate_critic: bool = False, normalize_vector: bool = False, distribution: str = "gaussian",
-                 depth_prediction: int = 0, depth_coef: float = 1.0,
+                 depth_prediction: int = 0, depth_coef: float = 1.0, mean_reg: float = 0.0,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
                  eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100):
@@ -115,6 +115,11 @@ class GRUA3C:
             raise ValueError(f"value_loss={value_loss!r} must be one of {list(VALUE_LOSSES)}")
         if not depth_coef >= 0:
             raise ValueError(f"depth_coef={depth_coef!r} must be >= 0")
+        if not mean_reg >= 0:
+            raise ValueError(f"mean_reg={mean_reg!r} must be >= 0")
+        if mean_reg > 0 and distribution != "gaussian":
+            raise ValueError(f"mean_reg={mean_reg!r} needs distribution='gaussian' (it penalises the tanh mean's "
+                             f"pre-activation), got distribution={distribution!r}")
         self.env_spec = _env_spec(env)
         probe = make_env(self.env_spec)
         self.observation_space, self.action_space = probe.observation_space, probe.action_space
@@ -127,7 +132,7 @@ class GRUA3C:
                    "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
                    "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule),
                    "gae_lambda": float(gae_lambda), "value_loss": str(value_loss), "depth_coef": float(depth_coef),
-                   "seed": int(seed)}
+                   "mean_reg": float(mean_reg), "seed": int(seed)}
         self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
         self.curriculum = curriculum
         self.level = level if curriculum is None else curriculum.level

@@ -7,15 +7,23 @@ truncation, 0 on termination), and the loss
 
     L = -sum log pi(a_t|s_t) A_t - entropy_coef sum H_t + value_coef sum (R_t - V(s_t))^2 / 2
 
-(plus ``depth_coef`` times the auxiliary next-depth loss, sum_t mean_cells (d^_t - d_{t+1})^2
-with d_{t+1} = ``depth_target`` of the next observation, when the model has
-``depth_prediction``), with A_t = R_t - V(s_t) detached (or, with ``gae_lambda`` < 1, the GAE advantage and its
-TD(lambda) target R_t = A_t + V(s_t)), the squared error optionally a Huber loss
-(``value_loss="huber"``), and the rewards multiplied by ``reward_scale`` (the quad's
-+-200 terms would otherwise make the critic's gradient swamp the policy's under clipping).
-The local gradients, clipped to ``max_grad_norm``, are handed to the shared parameters
-and the shared Adam steps them (hogwild: no lock), at the learning rate of
-``learning_rate_at`` (constant, or annealed linearly to 0 over the run's budget).
+(plus ``depth_coef`` times the auxiliary next-depth loss, sum_t mean_cells (d^_t -
+d_{t+1})^2 with d_{t+1} = ``depth_target`` of the next observation, when the model has
+``depth_prediction``; plus ``mean_reg`` times sum_t |u_t|^2, u_t the Gaussian mean's
+pre-tanh activation, when ``mean_reg`` > 0), with A_t = R_t - V(s_t) detached (or, with
+``gae_lambda`` < 1, the GAE advantage and its TD(lambda) target R_t = A_t + V(s_t)), the
+squared error optionally a Huber loss (``value_loss="huber"``), and the rewards
+multiplied by ``reward_scale`` (the quad's +-200 terms would otherwise make the critic's
+gradient swamp the policy's under clipping). The local gradients, clipped to
+``max_grad_norm``, are handed to the shared parameters and the shared Adam steps them
+(hogwild: no lock), at the learning rate of ``learning_rate_at`` (constant, or annealed
+linearly to 0 over the run's budget). The ``mean_reg`` term is the penalty on the
+Gaussian's pre-tanh mean of SAC's reference implementations (Haarnoja et al. 2018;
+rlkit's ``policy_mean_reg_weight`` = 1e-3): once tanh saturates (1 - tanh^2 ~ 1e-3 at
+|u| = 3.8) the policy gradient can no longer move the mean back, and the quad's runs
+that collapsed onto a bound (full yaw, minimum speed) never left it; the penalty's pull
+2 mean_reg u does not vanish there, and is negligible against the policy gradient inside
+the box.
 Local gradients are set to None after every update so they never accumulate. With
 ``normalize_vector`` the rollout's raw state vectors then update the shared model's
 running mean and variance (the next rollout's pull brings them to the local copy). The GRU
@@ -123,6 +131,8 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     hidden = hidden.detach()
     log_probs, values, entropies, rewards, vectors = [], [], [], [], []
     depth_errors = []  # per step: mean squared error of the next-depth prediction
+    mean_penalties = []  # per step: squared pre-tanh activation of the Gaussian mean (mean_reg)
+    mean_reg = hp.get("mean_reg", 0.0)
     terminated = truncated = False
     info: dict[str, Any] = {}
     image, vector = to_tensor(local.layout, obs, batched=False)
@@ -130,6 +140,8 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
         if local.normalize_vector:
             vectors.append(vector)
         a, b, value, hidden, features = local.forward_features(image, vector, hidden)
+        if mean_reg:
+            mean_penalties.append(local.mean(features).pow(2).sum())
         dist = local.action_distribution(a, b)
         action = dist.sample()
         log_probs.append(dist.log_prob(action).sum())
@@ -163,6 +175,8 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     depth_loss = torch.stack(depth_errors).sum() if depth_errors else torch.zeros(())
     if depth_errors:
         loss = loss + hp.get("depth_coef", 1.0) * depth_loss
+    if mean_penalties:
+        loss = loss + mean_reg * torch.stack(mean_penalties).sum()
     local.zero_grad(set_to_none=True)
     loss.backward()
     torch.nn.utils.clip_grad_norm_(local.parameters(), hp["max_grad_norm"])
