@@ -20,10 +20,11 @@ gradient swamp the policy's under clipping). The local gradients, clipped to
 linearly to 0 over the run's budget). The ``mean_reg`` term is the penalty on the
 Gaussian's pre-tanh mean of SAC's reference implementations (Haarnoja et al. 2018;
 rlkit's ``policy_mean_reg_weight`` = 1e-3): once tanh saturates (1 - tanh^2 ~ 1e-3 at
-|u| = 3.8) the policy gradient can no longer move the mean back, and the quad's runs
-that collapsed onto a bound (full yaw, minimum speed) never left it; the penalty's pull
-2 mean_reg u does not vanish there, and is negligible against the policy gradient inside
-the box.
+|u| = 3.8) the policy gradient can hardly move the mean back (quad runs that collapsed
+onto a bound, full yaw or minimum speed, stayed there for thousands of episodes or for
+good); the penalty's pull 2 mean_reg u does not vanish there, and is negligible against
+the policy gradient inside the box. It does nothing against a collapse whose mean sits
+inside the box.
 Local gradients are set to None after every update so they never accumulate. With
 ``normalize_vector`` the rollout's raw state vectors then update the shared model's
 running mean and variance (the next rollout's pull brings them to the local copy). The GRU
