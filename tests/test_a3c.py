@@ -557,7 +557,8 @@ def test_zoo_trains_and_evaluates_an_a3c_run(tmp_path):
     overrides = [f"run_root={tmp_path}", "agent.total_episodes=6", "agent.model.n_workers=1",
                  "agent.model.hidden_size=16", "agent.evaluation.milestones=[3]", "agent.evaluation.episodes=1",
                  "callbacks.final_eval_episodes=2", "callbacks.progress_bar=false"]
-    navzoo("train", "experiment=quad_gru_a3c_cl", *overrides)
+    out = navzoo("train", "experiment=quad_gru_a3c_cl", *overrides)
+    assert "final eval on level 1 of the training env over 2 episodes" in out.stdout  # not the evaluation level
     run = tmp_path / "quad_gru_a3c_cl" / "0"
     assert (run / "final_model.pt").is_file() and json.loads((run / "eval.json").read_text())["episodes"] == 2
     assert json.loads((run / "evaluations.json").read_text())[0]["milestone"] == 3

@@ -65,9 +65,10 @@ def run_a3c_training(cfg: DictConfig) -> dict:
     seconds = time.perf_counter() - t0
     agent.save(final_path)
     result = _final_eval(cfg, run_dir, final_path)
+    where = f"level {result['env_kwargs']['level']} of " if "level" in result["env_kwargs"] else ""
     print(f"{cfg.name} seed {cfg.seed}: {agent.num_episodes} episodes, {agent.num_timesteps} steps in {seconds:.0f} s "
-          f"this session; final eval over {result['episodes']} episodes: success {result['success_rate']:.2f} "
-          f"-> {run_dir}")
+          f"this session; final eval on {where}the training env over {result['episodes']} episodes: success "
+          f"{result['success_rate']:.2f} (milestones on the evaluation level: evaluations.json) -> {run_dir}")
     return result
 
 
