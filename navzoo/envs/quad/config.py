@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass
 
 from navzoo.core.config import bounded, check_ordered, choice, flag, validate_fields
+from navzoo.envs.quad.levels import LEVEL_SETS
 
 __all__ = ["QuadConfig"]
 
@@ -25,7 +26,7 @@ class QuadConfig:
 
     # curriculum
     level: int = bounded(1, 1, 4, "curriculum level the episodes start in (1 easiest, 4 hardest)")
-    levels: str = choice("standard", ("standard", "early_movers"), "curriculum the level numbers refer to: "
+    levels: str = choice("standard", tuple(LEVEL_SETS), "curriculum the level numbers refer to: "
                          "'early_movers' adds movers to levels 2-3 (ours); level 4 is the same in both")
     max_steps: int = bounded(200, 1, 100_000, "step budget; the env truncates with info['timeout'] (paper: 200)")
     # action
