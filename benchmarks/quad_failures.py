@@ -10,8 +10,10 @@ flies ``--episodes`` deterministic episodes on ``--level`` (4) with reset seeds 
 run the success rate, the collision rate split by what was hit (``info["hit"]``), and for
 the collisions with movers how long the mover had been in the camera's view: its bearing
 from the heading, within half the field of view, in at least 10 of the last 20 steps
-(2 s at the default control period). Headings come from the quaternion in the
-observation's state; mover positions from the course record at ``info["time"]``.
+(2 s at the default control period), and whether it struck from the side: its bearing at
+the hit outside half the field of view, i.e. a mover that had been seen and had left the
+view when it reached the vehicle. Headings come from the quaternion in the observation's
+state; mover positions from the course record at ``info["time"]``.
 """
 
 from __future__ import annotations
@@ -49,7 +51,9 @@ def bearings(positions: np.ndarray, yaws: np.ndarray, targets: np.ndarray) -> np
 
 
 def fly(run: str | Path, episodes: int, level: int = 4, seed_base: int = SEED_BASE, progress: bool = True) -> list:
-    """One record per episode: outcome, hit, and for a mover hit the steps of the last 2 s with it in view."""
+    """One record per episode: outcome, hit, and for a mover hit the steps of the last 2 s with it in view
+    (``in_view``), its absolute bearing (deg) at the hit (``hit_bearing``) and whether that lies outside
+    half the field of view (``from_side``)."""
     spec, env_kwargs, _, _ = spec_from_run(run)
     env = gym.make("QuadDepthAvoid-v0", **{**env_kwargs, "level": level})
     policy = make_policy(spec, env)
@@ -69,14 +73,17 @@ def fly(run: str | Path, episodes: int, level: int = 4, seed_base: int = SEED_BA
             obs, _, terminated, truncated, info = env.step(action)
             track.append((np.asarray(info["position"][:2]), yaw_of(obs["state"][q]), t_physics))
             done = terminated or truncated
-        record = {"seed": seed_base + i, "outcome": episode_outcome(info), "hit": info["hit"] or None, "in_view": None}
+        record = {"seed": seed_base + i, "outcome": episode_outcome(info), "hit": info["hit"] or None, "in_view": None,
+                  "hit_bearing": None, "from_side": None}
         if info["hit"] == "mover":
             recent = track[-HISTORY:]
             pos = np.array([r[0] for r in recent])
             movers = np.array([course.mover_positions(r[2]) for r in recent])  # (T, K, 2)
             k = int(np.argmin(np.hypot(*(movers[-1] - pos[-1]).T)))
-            seen = np.abs(bearings(pos, np.array([r[1] for r in recent]), movers[:, k])) <= half_fov
-            record["in_view"] = int(seen.sum())
+            seen = np.abs(bearings(pos, np.array([r[1] for r in recent]), movers[:, k]))
+            record["in_view"] = int((seen <= half_fov).sum())
+            record["hit_bearing"] = float(seen[-1])
+            record["from_side"] = bool(seen[-1] > half_fov)
         records.append(record)
     env.close()
     return records
@@ -87,13 +94,14 @@ def _share(records: list, predicate) -> str:
 
 
 def table_row(name: str, records: list) -> str:
-    """One markdown row: episodes, success, collision, collision by kind, movers in view, other endings."""
+    """One markdown row: episodes, success, collision, by kind, movers in view, from the side, other endings."""
     movers = [r for r in records if r["hit"] == "mover"]
     seen = sum(r["in_view"] >= HISTORY // 2 for r in movers)
+    side = sum(r["from_side"] for r in movers)
     cells = [_share(records, lambda r: r["outcome"] == "success"),
              _share(records, lambda r: r["outcome"] == "collision"),
              *(_share(records, lambda r, k=k: r["hit"] == k) for k in OBSTACLE_KINDS),
-             f"{seen} of {len(movers)}",
+             f"{seen} of {len(movers)}", f"{side} of {len(movers)}",
              _share(records, lambda r: r["outcome"] not in ("success", "collision"))]
     return f"| {name} | {len(records)} | " + " | ".join(cells) + " |"
 
@@ -111,10 +119,11 @@ def main(argv=None) -> int:
              f"`python benchmarks/quad_failures.py --runs ... --episodes {args.episodes}`; deterministic "
              f"episodes, reset seeds from {SEED_BASE:,}. Rates are fractions of all episodes; \"mover in view\" "
              f"counts the mover hits whose mover was within half the field of view in >= {HISTORY // 2} of the "
-             f"last {HISTORY} steps.", "",
+             f"last {HISTORY} steps; \"from the side\" counts those whose mover was outside half the field of view "
+             f"at the hit.", "",
              "| run | episodes | success | collision | " + " | ".join(f"hit {k}" for k in OBSTACLE_KINDS)
-             + " | mover in view | other (time-out, out of bounds, flipped) |",
-             "|---|---:|---:|---:|" + "---:|" * len(OBSTACLE_KINDS) + "---:|---:|"]
+             + " | mover in view | mover from the side | other (time-out, out of bounds, flipped) |",
+             "|---|---:|---:|---:|" + "---:|" * len(OBSTACLE_KINDS) + "---:|---:|---:|"]
     for run in args.runs:
         lines.append(table_row(str(run), fly(run, args.episodes, args.level)))
     args.out.parent.mkdir(parents=True, exist_ok=True)

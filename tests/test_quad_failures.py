@@ -28,8 +28,17 @@ def test_table_of_a_checkpoint(tmp_path):
     assert qf.main(["--runs", CHECKPOINT, "--episodes", "3", "--out", str(out)]) == 0
     row = [line for line in out.read_text().splitlines() if line.startswith(f"| {CHECKPOINT}")][0]
     cells = [c.strip() for c in row.strip("|").split("|")]
-    assert cells[1] == "3" and len(cells) == 10
+    assert cells[1] == "3" and len(cells) == 11
     success, collision, *hits = (float(c) for c in cells[2:8])
     assert sum(hits) <= collision + 1e-9 and 0.0 <= success <= 1.0 - collision + 1e-9  # ground hits are not split
     with pytest.raises(SystemExit, match="episodes"):
         qf.main(["--runs", CHECKPOINT, "--episodes", "0"])
+
+
+def test_side_hits_are_counted_from_the_bearing_at_the_hit():
+    qf = load_benchmark("quad_failures")
+    records = [{"outcome": "collision", "hit": "mover", "in_view": 15, "hit_bearing": 70.0, "from_side": True},
+               {"outcome": "collision", "hit": "mover", "in_view": 20, "hit_bearing": 10.0, "from_side": False},
+               {"outcome": "success", "hit": None, "in_view": None, "hit_bearing": None, "from_side": None}]
+    cells = [c.strip() for c in qf.table_row("r", records).strip("|").split("|")]
+    assert cells[8:10] == ["2 of 2", "1 of 2"]  # both seen in >= 10 of 20 steps, one struck from the side
