@@ -232,6 +232,40 @@ def test_separate_critic_agent_round_trips(tmp_path):
     np.testing.assert_array_equal(other.predict(obs, state=h)[0], agent.predict(obs, state=h)[0])
 
 
+def test_layer_norm_bounds_each_branch_and_round_trips(tmp_path):
+    space, act = spaces.Dict({"depth": spaces.Box(0, 255, (1, 84, 84), np.uint8),
+                              "state": spaces.Box(-1, 1, (5,), np.float32)}), spaces.Box(-1, 1, (2,), np.float32)
+    torch.manual_seed(0)
+    plain, normed = ActorCritic(space, act, hidden_size=16), ActorCritic(space, act, hidden_size=16, layer_norm=True)
+    # the default keeps its parameter names, so earlier checkpoints load
+    assert [n for n, _ in plain.named_parameters()] == [n for n, _ in normed.named_parameters()
+                                                        if n not in ("conv.6.weight", "conv.6.bias", "dense.1.weight",
+                                                                     "dense.1.bias")]
+    samples = [space.sample() for _ in range(4)]
+    image, vector = to_tensor(normed.layout, {k: np.stack([o[k] for o in samples]) for k in space.spaces},
+                              batched=True)
+    with torch.no_grad():
+        before, plain_before = (normed.conv(image), normed.dense(vector)), plain.conv(image)
+        for layer in (normed.conv[4], normed.dense[0], plain.conv[4]):  # a feature blow-up of 100x
+            layer.weight.mul_(100.0)
+            layer.bias.mul_(100.0)
+        after = normed.conv(image), normed.dense(vector)
+        pre = normed.conv[:-1](image)  # the normalised pre-activation: mean 0, std 1 per frame
+    for b, a in zip(before, after):  # the branch output did not grow (LayerNorm's eps aside)
+        assert 0.95 < float(a.norm() / b.norm()) < 1.05 and float(torch.nn.functional.cosine_similarity(
+            a.flatten(), b.flatten(), dim=0)) > 0.99
+    torch.testing.assert_close(pre.mean(1), torch.zeros(4), atol=1e-4, rtol=0)
+    torch.testing.assert_close(pre.std(1, unbiased=False), torch.ones(4), atol=1e-3, rtol=0)
+    with torch.no_grad():
+        assert plain.conv(image).norm() > 50 * plain_before.norm()  # without the norm it does grow
+    agent = GRUA3C("QuadDepthAvoid-v0", hidden_size=16, layer_norm=True, seed=1)
+    obs, _ = gym.make("QuadDepthAvoid-v0").reset(seed=0)
+    agent.save(tmp_path / "m.pt")
+    other = GRUA3C.load(tmp_path / "m.pt")
+    assert other.model.layer_norm and other.model_kwargs["layer_norm"]
+    np.testing.assert_array_equal(other.predict(obs)[0], agent.predict(obs)[0])
+
+
 def test_box_beta_density_moments_and_entropy():
     dist = BoxBeta(torch.tensor([2.0]), torch.tensor([3.0]))
     # by hand: Beta(2, 3) pdf at u = 0.25 is u (1 - u)^2 / B(2, 3) = 0.25 * 0.5625 * 12; x = 2u - 1 halves it

@@ -94,6 +94,7 @@ class GRUA3C:
                  hidden_size: int = 256, recurrent: bool | None = None, init_log_std: float = -0.5,
                  separate_critic: bool = False, normalize_vector: bool = False, distribution: str = "gaussian",
                  depth_prediction: int = 0, depth_coef: float = 1.0, mean_reg: float = 0.0,
+                 layer_norm: bool = False,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
                  eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100):
@@ -127,7 +128,8 @@ class GRUA3C:
         self.model_kwargs = {"recurrent": self.recurrent_default if recurrent is None else bool(recurrent),
                              "hidden_size": int(hidden_size), "init_log_std": float(init_log_std),
                              "separate_critic": bool(separate_critic), "normalize_vector": bool(normalize_vector),
-                             "distribution": str(distribution), "depth_prediction": depth_prediction}
+                             "distribution": str(distribution), "depth_prediction": depth_prediction,
+                             "layer_norm": bool(layer_norm)}
         self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
                    "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
                    "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule),

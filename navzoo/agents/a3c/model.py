@@ -37,6 +37,19 @@ Environments", A3C with an LSTM), there predicted from RGB; our input already is
 the target is the next image, which only a model of the motion can predict. Not the
 paper's: its loss is the A3C loss alone.
 
+``layer_norm=True`` puts a LayerNorm (Ba, Kiros and Hinton 2016) on each branch before its
+last ReLU: on the flattened conv output and on the state layer's pre-activation. Why: a
+GRU-A3C + CL run stuck on level 1 for 2,500 episodes (``_n20_f4_mreg`` seed 2, training
+success ~0.25, its yaw action blind to the goal bearing: least-squares slope 0.01 against
+3.38 for seed 0) had conv features 70x larger on average than a working seed's (mean
+activation 0.85 against 0.012, 305 of 512 never active on level-1 frames), so the image
+part of the GRU input varied 20x more than the state part (std over frames 0.91 against
+0.04; 0.08 against 0.06 for seed 0): the bearing was drowned. With the norm neither branch
+can outgrow the other, and no unit of it is dead for every input. Growing feature norms
+and dead ReLUs are known symptoms of lost plasticity in RL, which layer normalisation
+mitigates (Lyle et al. 2023, "Understanding plasticity in neural networks"). Not the
+paper's.
+
 Any env with a Box observation (a vector, or an image in channels-first layout) or a Dict
 of one image and one vector, and a Box action, fits. uint8 images are scaled by 1/255.
 """
@@ -148,22 +161,24 @@ class BoxBeta:
         return self.base.entropy() + np.log(2.0)
 
 
-def _trunk(layout: ObservationLayout, recurrent: bool, hidden_size: int) -> tuple[nn.Module | None, nn.Module | None,
-                                                                           nn.Module]:
-    """(conv encoder or None, state dense layer or None, GRU cell or dense core) for ``layout``."""
+def _trunk(layout: ObservationLayout, recurrent: bool, hidden_size: int, layer_norm: bool = False
+           ) -> tuple[nn.Module | None, nn.Module | None, nn.Module]:
+    """(conv encoder or None, state dense layer or None, GRU cell or dense core) for ``layout``;
+    ``layer_norm`` normalises each branch's output before its last ReLU."""
     features, conv, dense = 0, None, None
     if layout.image_key is not None:
         c, h, w = layout.image_shape
-        conv = nn.Sequential(
-            nn.Conv2d(c, 16, 8, stride=4), nn.ReLU(),
-            nn.Conv2d(16, 32, 4, stride=2), nn.ReLU(),
-            nn.Conv2d(32, 32, 3, stride=2), nn.ReLU(),
-            nn.Flatten(),
-        )
+        layers = [nn.Conv2d(c, 16, 8, stride=4), nn.ReLU(), nn.Conv2d(16, 32, 4, stride=2), nn.ReLU(),
+                  nn.Conv2d(32, 32, 3, stride=2)]
         with torch.no_grad():
-            features += conv(torch.zeros(1, c, h, w)).shape[1]
+            n_conv = nn.Sequential(*layers, nn.Flatten())(torch.zeros(1, c, h, w)).shape[1]
+        # without layer_norm the original order (ReLU, then Flatten), so old checkpoints load
+        conv = nn.Sequential(*layers, nn.Flatten(), nn.LayerNorm(n_conv), nn.ReLU()) if layer_norm else \
+            nn.Sequential(*layers, nn.ReLU(), nn.Flatten())
+        features += n_conv
     if layout.vector_key is not None:
-        dense = nn.Sequential(nn.Linear(layout.vector_size, 64), nn.ReLU())
+        dense = nn.Sequential(nn.Linear(layout.vector_size, 64), *([nn.LayerNorm(64)] if layer_norm else []),
+                              nn.ReLU())
         features += 64
     core = nn.GRUCell(features, hidden_size) if recurrent else nn.Sequential(nn.Linear(features, hidden_size),
                                                                               nn.ReLU())
@@ -185,7 +200,8 @@ class ActorCritic(nn.Module):
 
     def __init__(self, observation_space: spaces.Space, action_space: spaces.Space, recurrent: bool = True,
                  hidden_size: int = 256, init_log_std: float = -0.5, separate_critic: bool = False,
-                 normalize_vector: bool = False, distribution: str = "gaussian", depth_prediction: int = 0):
+                 normalize_vector: bool = False, distribution: str = "gaussian", depth_prediction: int = 0,
+                 layer_norm: bool = False):
         super().__init__()
         if distribution not in DISTRIBUTIONS:
             raise ValueError(f"distribution={distribution!r} must be one of {list(DISTRIBUTIONS)}")
@@ -195,6 +211,7 @@ class ActorCritic(nn.Module):
         self.layout = observation_layout(observation_space)
         self.recurrent, self.hidden_size = bool(recurrent), int(hidden_size)
         self.separate_critic = bool(separate_critic)
+        self.layer_norm = bool(layer_norm)
         self.normalize_vector = bool(normalize_vector)
         if self.normalize_vector:
             if self.layout.vector_key is None:
@@ -207,7 +224,7 @@ class ActorCritic(nn.Module):
         # attribute names and registration order (conv, dense, core) kept from the shared-trunk
         # model, so its checkpoints, optimiser state included, still load
         for prefix in ("", "critic_") if self.separate_critic else ("",):
-            conv, dense, core = _trunk(self.layout, self.recurrent, self.hidden_size)
+            conv, dense, core = _trunk(self.layout, self.recurrent, self.hidden_size, self.layer_norm)
             for name, module in (("conv", conv), ("dense", dense), ("core", core)):
                 if module is not None:
                     setattr(self, prefix + name, module)
