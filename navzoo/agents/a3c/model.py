@@ -45,10 +45,10 @@ success ~0.25, its yaw action blind to the goal bearing: least-squares slope 0.0
 activation 0.85 against 0.012, 305 of 512 never active on level-1 frames), so the image
 part of the GRU input varied 20x more than the state part (std over frames 0.91 against
 0.04; 0.08 against 0.06 for seed 0): the bearing was drowned. With the norm neither branch
-can outgrow the other, and no unit of it is dead for every input. Growing feature norms
-and dead ReLUs are known symptoms of lost plasticity in RL, which layer normalisation
-mitigates (Lyle et al. 2023, "Understanding plasticity in neural networks"). Not the
-paper's.
+can outgrow the other (it does not revive units: 200 of 512 conv units of the normed seed
+were still never active on level-1 frames). Growing feature norms are a known symptom of
+lost plasticity in RL, which layer normalisation mitigates (Lyle et al. 2023,
+"Understanding plasticity in neural networks"). Not the paper's.
 
 Any env with a Box observation (a vector, or an image in channels-first layout) or a Dict
 of one image and one vector, and a Box action, fits. uint8 images are scaled by 1/255.

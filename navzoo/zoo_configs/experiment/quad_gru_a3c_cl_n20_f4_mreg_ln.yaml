@@ -6,8 +6,8 @@
 # failure that also stalled _n20_gae, _n20_critic and _n20_g995 on level 1. Its conv
 # features had grown 70x (mean activation 0.85 against 0.012 for seed 0; 305 of 512 never
 # active), so the image part of the GRU input varied 20x more than the state part and
-# drowned the bearing. The norm keeps either branch from outgrowing the other and
-# counters the growing-feature / dead-unit loss of plasticity (Lyle et al. 2023).
+# drowned the bearing. The norm keeps either branch from outgrowing the other, against
+# the growing-feature loss of plasticity (Lyle et al. 2023).
 defaults:
   - quad_gru_a3c_cl_n20_f4_mreg
 name: quad_gru_a3c_cl_n20_f4_mreg_ln
