@@ -482,7 +482,8 @@ def test_ctrl_c_writes_a_checkpoint_and_exits(tmp_path):
 
 
 @pytest.mark.parametrize("kwargs", [{"n_workers": 0}, {"n_steps": 0}, {"gamma": 2.0}, {"max_grad_norm": 0.0},
-                                    {"reward_scale": 0.0}, {"gae_lambda": 1.5}, {"value_loss": "l1"}])
+                                    {"reward_scale": 0.0}, {"gae_lambda": 1.5}, {"value_loss": "l1"},
+                                    {"lr_final": -1e-5}, {"learning_rate": 1e-4, "lr_final": 2e-4}])
 def test_bad_hyper_parameters_raise(kwargs):
     with pytest.raises(ValueError):
         GRUA3C(functools.partial(counting_env), **kwargs)
@@ -496,6 +497,10 @@ def test_learning_rate_schedules():
     by_steps = {**hp, "budget": ("steps", 1000)}
     assert learning_rate_at(by_steps, 10**6, 500) == pytest.approx(1e-4)
     assert learning_rate_at({**hp, "lr_schedule": "constant"}, 99, 0) == pytest.approx(2e-4)
+    floored = {**hp, "lr_final": 1e-4}
+    assert learning_rate_at(floored, 0, 0) == pytest.approx(2e-4)
+    assert learning_rate_at(floored, 50, 0) == pytest.approx(1.5e-4)
+    assert learning_rate_at(floored, 150, 0) == pytest.approx(1e-4)  # held at the floor past the budget
     with pytest.raises(ValueError, match="lr_schedule"):
         learning_rate_at({**hp, "lr_schedule": "cosine"}, 0, 0)
     with pytest.raises(ValueError, match="lr_schedule"):

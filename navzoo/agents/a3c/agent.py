@@ -89,8 +89,8 @@ class GRUA3C:
 
     def __init__(self, env, n_workers: int = 2, n_steps: int = 5, gamma: float = 0.99, learning_rate: float = 1e-4,
                  entropy_coef: float = 0.01, value_coef: float = 0.5, max_grad_norm: float = 40.0,
-                 reward_scale: float = 1.0, lr_schedule: str = "constant", gae_lambda: float = 1.0,
-                 value_loss: str = "mse",
+                 reward_scale: float = 1.0, lr_schedule: str = "constant", lr_final: float = 0.0,
+                 gae_lambda: float = 1.0, value_loss: str = "mse",
                  hidden_size: int = 256, recurrent: bool | None = None, init_log_std: float = -0.5,
                  separate_critic: bool = False, normalize_vector: bool = False, distribution: str = "gaussian",
                  depth_prediction: int = 0, depth_coef: float = 1.0, mean_reg: float = 0.0,
@@ -110,6 +110,8 @@ class GRUA3C:
             raise ValueError(f"reward_scale={reward_scale!r} must be positive")
         if lr_schedule not in LR_SCHEDULES:
             raise ValueError(f"lr_schedule={lr_schedule!r} must be one of {list(LR_SCHEDULES)}")
+        if not 0.0 <= lr_final <= learning_rate:
+            raise ValueError(f"lr_final={lr_final!r} must lie in [0, learning_rate={learning_rate!r}]")
         if not 0.0 <= gae_lambda <= 1.0:
             raise ValueError(f"gae_lambda={gae_lambda!r} must lie in [0, 1]")
         if value_loss not in VALUE_LOSSES:
@@ -133,7 +135,8 @@ class GRUA3C:
         self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
                    "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
                    "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule),
-                   "gae_lambda": float(gae_lambda), "value_loss": str(value_loss), "depth_coef": float(depth_coef),
+                   "lr_final": float(lr_final), "gae_lambda": float(gae_lambda), "value_loss": str(value_loss),
+                   "depth_coef": float(depth_coef),
                    "mean_reg": float(mean_reg), "seed": int(seed)}
         self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
         self.curriculum = curriculum

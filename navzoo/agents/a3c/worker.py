@@ -17,7 +17,7 @@ multiplied by ``reward_scale`` (the quad's +-200 terms would otherwise make the 
 gradient swamp the policy's under clipping). The local gradients, clipped to
 ``max_grad_norm``, are handed to the shared parameters and the shared Adam steps them
 (hogwild: no lock), at the learning rate of ``learning_rate_at`` (constant, or annealed
-linearly to 0 over the run's budget). The ``mean_reg`` term is the penalty on the
+linearly to ``lr_final`` over the run's budget). The ``mean_reg`` term is the penalty on the
 Gaussian's pre-tanh mean of SAC's reference implementations (Haarnoja et al. 2018;
 rlkit's ``policy_mean_reg_weight`` = 1e-3): once tanh saturates (1 - tanh^2 ~ 1e-3 at
 |u| = 3.8) the policy gradient can hardly move the mean back (quad runs that collapsed
@@ -61,8 +61,9 @@ LR_SCHEDULES = ("constant", "linear")
 def learning_rate_at(hp: dict, episodes: int, steps: int) -> float:
     """The learning rate after ``episodes`` / ``steps`` of the run (all sessions counted).
 
-    ``constant``: ``hp["learning_rate"]``. ``linear``: annealed linearly to 0 over the
-    budget ``hp["budget"] = ("episodes" | "steps", total)``, as in Mnih et al. (2016).
+    ``constant``: ``hp["learning_rate"]``. ``linear``: annealed linearly over the budget
+    ``hp["budget"] = ("episodes" | "steps", total)`` to ``hp["lr_final"]`` (default 0, as in
+    Mnih et al. 2016), and held there past the budget.
     """
     lr = float(hp["learning_rate"])
     schedule = hp.get("lr_schedule", "constant")
@@ -72,7 +73,8 @@ def learning_rate_at(hp: dict, episodes: int, steps: int) -> float:
         raise ValueError(f"lr_schedule={schedule!r} must be one of {list(LR_SCHEDULES)}")
     unit, total = hp["budget"]
     done = episodes if unit == "episodes" else steps
-    return lr * max(0.0, 1.0 - done / max(int(total), 1))
+    final = float(hp.get("lr_final", 0.0))
+    return final + (lr - final) * max(0.0, 1.0 - done / max(int(total), 1))
 
 
 def scale_action(space, action: torch.Tensor) -> np.ndarray:

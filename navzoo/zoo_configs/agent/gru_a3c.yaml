@@ -8,7 +8,8 @@ model:
   n_steps: 5
   gamma: 0.99
   learning_rate: 0.0001
-  lr_schedule: constant   # or linear: annealed to 0 over the episode budget (Mnih et al. 2016)
+  lr_schedule: constant   # or linear: annealed to lr_final over the episode budget (Mnih et al. 2016: to 0)
+  lr_final: 0.0           # where the linear schedule ends
   entropy_coef: 0.001     # with reward_scale 0.01: 0.01 let the entropy bonus outgrow the policy gradient
   value_coef: 0.5
   max_grad_norm: 40.0
