@@ -365,6 +365,10 @@ def test_reward_terms_on_constructed_cases():
     assert reward_terms(cfg, **{**base, "success": True})["goal"] == 200.0
     assert reward_terms(cfg, **{**base, "heading_error": math.pi})["heading"] == pytest.approx(-0.5)
     assert reward_terms(cfg, **{**base, "timeout": True})["step"] == -201.0
+    wide = QuadConfig(clearance_threshold=1.5, clearance_scale=5.0)  # experiment _n20_f4_mreg_clear
+    assert reward_terms(wide, **{**base, "d_min": 1.2})["clearance"] == pytest.approx(5.0 * (1.2 - 1.5))
+    assert reward_terms(wide, **{**base, "d_min": 1.6})["clearance"] == 0.0
+    assert reward_terms(wide, **{**base, "crash": True, "d_min": 1.0})["clearance"] == -200.0
 
 
 def test_mixer_and_rotations():
