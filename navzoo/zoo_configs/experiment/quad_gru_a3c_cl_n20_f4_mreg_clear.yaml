@@ -1,5 +1,5 @@
 # @package _global_
-# quad_gru_a3c_cl_n20_f4_mreg with the clearance term r_c (Eq. 3) starting at 1.5 m of
+# quad_gru_a3c_cl_n20_f4_mreg with the clearance term r_c (Eqs. 4-5) starting at 1.5 m of
 # central-window depth instead of 0.5 m, at 5 instead of 20 per metre. Why: the paper's
 # 50 cm threshold goes with its slow forward speed (0.05-0.25 units); at our 10x speed
 # scale (0.5-2.5 m/s, ~0.2 m per control step) the term is a second crash penalty, not a
