@@ -136,8 +136,7 @@ class GRUA3C:
                    "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
                    "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule),
                    "lr_final": float(lr_final), "gae_lambda": float(gae_lambda), "value_loss": str(value_loss),
-                   "depth_coef": float(depth_coef),
-                   "mean_reg": float(mean_reg), "seed": int(seed)}
+                   "depth_coef": float(depth_coef), "mean_reg": float(mean_reg), "seed": int(seed)}
         self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
         self.curriculum = curriculum
         self.level = level if curriculum is None else curriculum.level
