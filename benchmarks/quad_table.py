@@ -50,7 +50,8 @@ ORDER = ["quad_a3c", "quad_gru_a3c", "quad_gru_a3c_cl", "quad_a3c_n20", "quad_gr
          "quad_gru_a3c_cl_n20_f4_early", "quad_gru_a3c_cl_n20_f4_mreg",
          "quad_gru_a3c_cl_n20_f4_mreg_demote", "quad_gru_a3c_cl_n20_f4_mreg_ln",
          "quad_gru_a3c_cl_n20_f4_mreg_ln_demote_floor", "quad_gru_a3c_cl_n20_f4_mreg_clear",
-         "quad_gru_a3c_cl_n20_f4_mreg_clear_fov120",
+         "quad_gru_a3c_cl_n20_f4_mreg_clear_fov120", "quad_gru_a3c_cl_n20_f4_mreg_n10",
+         "quad_gru_a3c_cl_n20_f4_mreg_lr3",
          "quad_a2c", "quad_recurrent_ppo"]
 
 
