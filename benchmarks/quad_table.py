@@ -8,9 +8,15 @@ from 5,000,000, never used in training) and writes
   result format (one cell per milestone), so ``navzoo leaderboard`` shows them with
   rliable intervals;
 * ``benchmarks/results/quad_top_level.md``: the table in the shape of the paper's Table 2
-  (rows: training episodes; columns: experiments), each entry the success rate pooled
-  over seeds with a 95 % Wilson interval and the number of seeds;
-* ``benchmarks/results/quad_top_level_curve.png``: success vs training episodes.
+  (rows: training episodes; columns: the ``HEADLINE`` experiments present, all of them if
+  none is), each entry the success rate pooled over seeds with a 95 % Wilson interval and
+  the number of seeds; then every experiment, one row each (columns: milestones), which
+  stays readable with forty variants where forty columns do not;
+* ``benchmarks/results/quad_top_level_curve.png``: success vs training episodes of the
+  headline experiments, and beside it every experiment's pooled success at the last
+  milestone with its interval, against the paper's 0.72 (``PAPER_TOP``).
+
+The script prints, and ``main`` returns, the Table-2-shaped table.
 
     python benchmarks/quad_table.py                       # committed results + finished runs/quad_*/<seed>
     python benchmarks/quad_table.py --runs runs/quad_gru_a3c_cl/0 runs/quad_a3c/0
@@ -53,6 +59,13 @@ ORDER = ["quad_a3c", "quad_gru_a3c", "quad_gru_a3c_cl", "quad_a3c_n20", "quad_gr
          "quad_gru_a3c_cl_n20_f4_mreg_clear_fov120", "quad_gru_a3c_cl_n20_f4_mreg_n10",
          "quad_gru_a3c_cl_n20_f4_mreg_lr3",
          "quad_a2c", "quad_recurrent_ppo"]
+# the columns of the Table-2-shaped table and the curves: the paper's three agents at its
+# parameters (n = 5) and at n = 20, the curriculum variant with the best pooled final
+# success over three seeds, and the SB3 baselines; every other variant is in the
+# one-row-per-experiment table and the bar chart
+HEADLINE = ["quad_a3c", "quad_gru_a3c", "quad_gru_a3c_cl", "quad_a3c_n20", "quad_gru_a3c_n20", "quad_gru_a3c_cl_n20",
+            "quad_gru_a3c_cl_n20_f4_mreg", "quad_a2c", "quad_recurrent_ppo"]
+PAPER_TOP = 0.72  # spec/quad_gru_a3c.md Table 2: GRU-A3C + CL after 5,000 episodes
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -109,54 +122,101 @@ def result_file(run: dict) -> dict:
             "note": "success on the top level after N training episodes (evaluator, seeds from 5,000,000)"}
 
 
-def table(runs: list[dict]) -> str:
-    by_exp: dict[str, list[dict]] = defaultdict(list)
+def by_experiment(runs: list[dict]) -> dict[str, list[dict]]:
+    """Runs grouped by experiment, in ``ORDER`` (experiments not in it last)."""
+    groups: dict[str, list[dict]] = defaultdict(list)
     for r in runs:
-        by_exp[r["experiment"]].append(r)
-    exps = sorted(by_exp, key=lambda e: ORDER.index(e) if e in ORDER else len(ORDER))
-    milestones = sorted({e["milestone"] for r in runs for e in r["evaluations"]})
-    lines = ["| training episodes | " + " | ".join(f"{e} ({len(by_exp[e])} seed{'s' * (len(by_exp[e]) > 1)})"
-                                                 for e in exps) + " |",
-             "|---:|" + "---|" * len(exps)]
-    for m in milestones:
-        row = []
-        for e in exps:
-            outcomes = [s for r in by_exp[e] for ev in r["evaluations"] if ev["milestone"] == m
-                        for s in ev["successes"]]
-            if not outcomes:
-                row.append("-")
-                continue
-            lo, hi = wilson(sum(outcomes), len(outcomes))
-            row.append(f"{np.mean(outcomes):.2f} [{lo:.2f}, {hi:.2f}]")
-        lines.append(f"| {m} | " + " | ".join(row) + " |")
+        groups[r["experiment"]].append(r)
+    return {e: groups[e] for e in sorted(groups, key=lambda e: ORDER.index(e) if e in ORDER else len(ORDER))}
+
+
+def pooled(seed_runs: list[dict], milestone: int) -> tuple[float, float, float] | None:
+    """(success rate, Wilson low, high) of all evaluation episodes at ``milestone``, or None."""
+    outcomes = [s for r in seed_runs for ev in r["evaluations"] if ev["milestone"] == milestone
+                for s in ev["successes"]]
+    if not outcomes:
+        return None
+    return (float(np.mean(outcomes)), *wilson(sum(outcomes), len(outcomes)))
+
+
+def _cell(value: tuple[float, float, float] | None) -> str:
+    return "-" if value is None else f"{value[0]:.2f} [{value[1]:.2f}, {value[2]:.2f}]"
+
+
+def _seeds(n: int) -> str:
+    return f"{n} seed{'s' * (n > 1)}"
+
+
+def milestones_of(runs: list[dict]) -> list[int]:
+    return sorted({e["milestone"] for r in runs for e in r["evaluations"]})
+
+
+def table(runs: list[dict]) -> str:
+    """Table 2's shape: a row per milestone, a column per experiment."""
+    groups = by_experiment(runs)
+    lines = ["| training episodes | " + " | ".join(f"{e} ({_seeds(len(rs))})" for e, rs in groups.items()) + " |",
+             "|---:|" + "---|" * len(groups)]
+    for m in milestones_of(runs):
+        lines.append(f"| {m} | " + " | ".join(_cell(pooled(rs, m)) for rs in groups.values()) + " |")
+    return "\n".join(lines)
+
+
+def headline(runs: list[dict]) -> list[dict]:
+    """The runs of the ``HEADLINE`` experiments, or all runs if there are none."""
+    chosen = [r for r in runs if r["experiment"] in HEADLINE]
+    return chosen or runs
+
+
+def variants_table(runs: list[dict]) -> str:
+    """Every experiment as one row: seeds, then the pooled success at each milestone."""
+    milestones = milestones_of(runs)
+    lines = ["| experiment | seeds | " + " | ".join(f"after {m}" for m in milestones) + " |",
+             "|---|---:|" + "---|" * len(milestones)]
+    for e, rs in by_experiment(runs).items():
+        lines.append(f"| {e} | {len(rs)} | " + " | ".join(_cell(pooled(rs, m)) for m in milestones) + " |")
     return "\n".join(lines)
 
 
 def plot(runs: list[dict], path: Path) -> None:
+    """Left: the headline experiments' success vs episodes (mean over seeds, min-max band).
+    Right: every experiment's pooled success at the last milestone, 95 % Wilson interval."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    by_exp: dict[str, list[dict]] = defaultdict(list)
-    for r in runs:
-        by_exp[r["experiment"]].append(r)
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for exp in sorted(by_exp, key=lambda e: ORDER.index(e) if e in ORDER else len(ORDER)):
-        milestones = sorted({e["milestone"] for r in by_exp[exp] for e in r["evaluations"]})
-        per_seed = [[next((e["success_rate"] for e in r["evaluations"] if e["milestone"] == m), np.nan)
-                     for m in milestones] for r in by_exp[exp]]
-        arr = np.array(per_seed, dtype=float)
-        mean = np.nanmean(arr, axis=0)
-        ax.plot(milestones, mean, marker="o", label=f"{exp} ({len(per_seed)} seed{'s' * (len(per_seed) > 1)})")
-        if len(per_seed) > 1:
-            ax.fill_between(milestones, np.nanmin(arr, axis=0), np.nanmax(arr, axis=0), alpha=0.2)
+    groups = by_experiment(runs)
+    last = milestones_of(runs)[-1]
+    finals = {e: pooled(rs, last) for e, rs in groups.items()}
+    finals = {e: v for e, v in finals.items() if v is not None}
+    fig, (ax, bars) = plt.subplots(1, 2, figsize=(13, max(4.5, 0.22 * len(finals) + 1.5)),
+                                   gridspec_kw={"width_ratios": [1, 1.1]})
+    for exp, seed_runs in by_experiment(headline(runs)).items():
+        milestones = milestones_of(seed_runs)
+        arr = np.array([[next((e["success_rate"] for e in r["evaluations"] if e["milestone"] == m), np.nan)
+                         for m in milestones] for r in seed_runs], dtype=float)
+        ax.plot(milestones, np.nanmean(arr, axis=0), marker="o", label=f"{exp} ({_seeds(len(seed_runs))})")
+        if len(seed_runs) > 1:
+            ax.fill_between(milestones, np.nanmin(arr, axis=0), np.nanmax(arr, axis=0), alpha=0.15)
+    ax.axhline(PAPER_TOP, color="k", ls="--", lw=1, label=f"paper, GRU-A3C + CL at 5,000 ({PAPER_TOP})")
     ax.set_xlabel("training episodes")
     ax.set_ylabel("success rate on level 4")
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title("QuadDepthAvoid-v0: top-level success vs training episodes")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title("headline experiments (mean, min-max over seeds)", fontsize=10)
+    names = list(finals)[::-1]
+    vals = np.array([finals[e] for e in names])
+    y = np.arange(len(names))
+    bars.barh(y, vals[:, 0], xerr=[vals[:, 0] - vals[:, 1], vals[:, 2] - vals[:, 0]], color="tab:blue",
+              alpha=0.7, ecolor="k", capsize=2)
+    bars.set_yticks(y, [f"{e.removeprefix('quad_')} ({len(groups[e])})" for e in names], fontsize=7)
+    bars.axvline(PAPER_TOP, color="k", ls="--", lw=1)
+    bars.set_xlim(0, 1)
+    bars.set_xlabel(f"success on level 4 after {last} episodes (pooled, 95 % Wilson)")
+    bars.set_title("every experiment (seeds in brackets)", fontsize=10)
+    bars.grid(axis="x", alpha=0.3)
+    fig.suptitle("QuadDepthAvoid-v0: top-level success")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -186,12 +246,14 @@ def main(argv=None) -> str:
                  if (c["experiment"], c["seed"]) not in keys]
     if not runs:
         raise SystemExit("no run folder with evaluations.json and no committed result found")
-    md = table(runs)
+    md = table(headline(runs))
     (args.results / f"{SUITE}.md").write_text(
         "# QuadDepthAvoid-v0: success on level 4 after N training episodes\n\n"
         "`python benchmarks/quad_table.py`; success pooled over seeds, 95 % Wilson interval; "
         f"{len(runs[0]['evaluations'][0]['successes'])} "
-        "deterministic episodes per milestone and seed.\n\n" + md + "\n")
+        "deterministic episodes per milestone and seed.\n\n"
+        "## Headline experiments (the shape of the paper's Table 2)\n\n" + md + "\n\n"
+        "## Every experiment\n\n" + variants_table(runs) + "\n")
     plot(runs, args.results / f"{SUITE}_curve.png")
     print(md)
     return md
