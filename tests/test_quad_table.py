@@ -102,17 +102,17 @@ def test_headline_table_and_one_row_per_experiment(tmp_path):
     bench = load_script()
     root = tmp_path / "runs"
     runs = [fake_run(root, "quad_gru_a3c_cl", 0, [0.5, 0.9, 0.7]),
-            fake_run(root, "quad_gru_a3c_cl_n20_f4_mreg_n10", 0, [0.1, 0.2, 0.3]),  # a variant: not headline
-            fake_run(root, "quad_gru_a3c_cl_n20_f4_mreg_n10", 1, [0.3, 0.4, 0.5])]
+            fake_run(root, "quad_gru_a3c_cl_n20_f4_mreg_lr3", 0, [0.1, 0.2, 0.3]),  # a variant: not headline
+            fake_run(root, "quad_gru_a3c_cl_n20_f4_mreg_lr3", 1, [0.3, 0.4, 0.5])]
     md = bench.main(["--runs", *map(str, runs), "--results", str(tmp_path / "results")])
     assert md.splitlines()[0] == "| training episodes | quad_gru_a3c_cl (1 seed) |"
     text = (tmp_path / "results" / "quad_top_level.md").read_text()
     rows = [line for line in text.splitlines() if line.startswith("| quad_")]
     assert rows[0].startswith("| quad_gru_a3c_cl | 1 | 0.50 [")
-    assert rows[1].startswith("| quad_gru_a3c_cl_n20_f4_mreg_n10 | 2 | 0.20 [")
+    assert rows[1].startswith("| quad_gru_a3c_cl_n20_f4_mreg_lr3 | 2 | 0.20 [")
     assert rows[1].endswith("| 0.40 [0.22, 0.61] |")
     assert "| experiment | seeds | after 1000 | after 2000 | after 3000 |" in text
     # only variants: the Table-2-shaped table falls back to all of them
     md = bench.main(["--runs", *map(str, runs[1:]), "--results", str(tmp_path / "other")])
-    assert md.splitlines()[0] == "| training episodes | quad_gru_a3c_cl_n20_f4_mreg_n10 (2 seeds) |"
+    assert md.splitlines()[0] == "| training episodes | quad_gru_a3c_cl_n20_f4_mreg_lr3 (2 seeds) |"
     assert set(bench.HEADLINE) <= set(bench.ORDER)
