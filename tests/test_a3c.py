@@ -729,3 +729,24 @@ def test_sb3_milestone_evaluation_normalises_observations_like_training(tmp_path
     cb._evaluate(99)
     expected = venv.normalize_obs(np.zeros(1, dtype=np.float32))  # the reset observation, normalised
     assert abs(float(expected[0])) > 0.1 and np.allclose(seen[0], expected)
+
+
+@pytest.mark.parametrize("name", ["quad_gru_a3c_cl", "quad_gru_a3c_cl_n20", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln"])
+def test_shipped_quad_checkpoints_load_and_act_on_their_env(name):
+    """The pretrained GRU-A3C + CL models stay under 5 MB and act on the env they name."""
+    from .zoo_helpers import ROOT
+
+    path = ROOT / "benchmarks" / "checkpoints" / name / "final_model.pt"
+    assert path.stat().st_size < 5 * 2**20
+    agent = GRUA3C.load(path)
+    env = gym.make(agent.env_spec["id"], **{**agent.env_spec["kwargs"], "level": 4})
+    try:
+        assert env.observation_space == agent.observation_space
+        obs, _ = env.reset(seed=5_000_000)
+        action, state = agent.predict(obs, episode_start=np.array([True]))
+        again, _ = agent.predict(obs, episode_start=np.array([True]))
+        assert env.action_space.contains(action.astype(np.float32)) and np.array_equal(action, again)
+        assert state.shape == (1, agent.model.state_size)
+        env.step(action)
+    finally:
+        env.close()
