@@ -20,6 +20,7 @@ from navzoo.envs.quad.levels import (
     course_difficulty,
     generate_course,
     level_params,
+    mover_closest_approach,
     nearest_obstacle,
 )
 from navzoo.envs.quad.render import depth_to_rgb
@@ -356,7 +357,7 @@ def test_reward_terms_on_constructed_cases():
     base = dict(d_min=5.0, goal_distance_before=10.0, goal_distance=10.0, heading_error=0.0, success=False,
                 crash=False, timeout=False)
     assert reward_terms(cfg, **base) == {"clearance": 0.0, "progress": 0.0, "goal": 0.0, "heading": 0.5,
-                                         "step": -1.0}
+                                         "step": -1.0, "mover": 0.0}
     assert reward_terms(cfg, **{**base, "d_min": 0.3})["clearance"] == pytest.approx(20.0 * (0.3 - 0.5))
     assert reward_terms(cfg, **{**base, "d_min": 0.5})["clearance"] == 0.0
     assert reward_terms(cfg, **{**base, "crash": True, "d_min": 0.01})["clearance"] == -200.0
@@ -369,6 +370,55 @@ def test_reward_terms_on_constructed_cases():
     assert reward_terms(wide, **{**base, "d_min": 1.2})["clearance"] == pytest.approx(5.0 * (1.2 - 1.5))
     assert reward_terms(wide, **{**base, "d_min": 1.6})["clearance"] == 0.0
     assert reward_terms(wide, **{**base, "crash": True, "d_min": 1.0})["clearance"] == -200.0
+    assert reward_terms(cfg, **{**base, "mover_approach": 0.1})["mover"] == 0.0  # off by default
+    movers = QuadConfig(mover_clearance_scale=10.0)  # experiment _n10_ln_mclear
+    assert reward_terms(movers, **{**base, "mover_approach": 0.1})["mover"] == pytest.approx(10.0 * (0.1 - 0.5))
+    assert reward_terms(movers, **{**base, "mover_approach": 0.5})["mover"] == 0.0
+    assert reward_terms(movers, **base)["mover"] == 0.0  # no mover: d_cpa = inf
+    assert reward_terms(movers, **{**base, "mover_approach": -0.2, "crash": True})["mover"] == 0.0
+
+
+def test_mover_closest_approach_on_constructed_cases():
+    # one mover of radius 0.3 at x = 5 crossing at vy = +0.5 m/s from y0 = -1 (corridor 12 m wide)
+    course = Course(level=4, goal=np.array([10.0, 0.0]), width=12.0,
+                    movers=np.array([[5.0, -1.0, 0.3, 0.5, 0.0]]))
+    # standing still at (5, 0): the mover's edge is 0.7 m away now and reaches it after 2 s
+    assert mover_closest_approach(course, (5.0, 0.0), (0.0, 0.0), 0.0, 0.0) == pytest.approx(0.7)
+    assert mover_closest_approach(course, (5.0, 0.0), (0.0, 0.0), 0.0, 1.0) == pytest.approx(0.2)
+    assert mover_closest_approach(course, (5.0, 0.0), (0.0, 0.0), 0.0, 2.0) == pytest.approx(-0.3)
+    # flying at 2 m/s along y = 0 from x = 3: relative position (2 - 2t, -1 + 0.5t), closest at
+    # t = 9 / 8.5 s, sqrt((2 - 2t)^2 + (0.5t - 1)^2) - 0.3 = 0.1851 m (0.05 s samples: within 1 mm)
+    t = 9.0 / 8.5
+    exact = math.hypot(2.0 - 2.0 * t, 0.5 * t - 1.0) - 0.3
+    approach = mover_closest_approach(course, (3.0, 0.0), (2.0, 0.0), 0.0, 1.5, samples=31)
+    assert approach == pytest.approx(exact, abs=1e-3)
+    assert mover_closest_approach(course, (3.0, 0.0), (2.0, 0.0), 0.0, 0.5) > 0.9  # not yet within half a second
+    # behind a receding mover the approach is now
+    assert mover_closest_approach(course, (5.0, -2.0), (0.0, 0.0), 0.0, 1.5) == pytest.approx(0.7)
+    assert mover_closest_approach(Course(level=1, goal=np.array([8.0, 0.0]), width=10.0), (0, 0), (1, 0), 0.0,
+                                  1.0) == np.inf
+    with pytest.raises(ValueError, match="horizon"):
+        mover_closest_approach(course, (0, 0), (0, 0), 0.0, -1.0)
+    with pytest.raises(ValueError, match="samples"):
+        mover_closest_approach(course, (0, 0), (0, 0), 0.0, 1.0, samples=0)
+
+
+def test_mover_clearance_term_in_the_env():
+    """On level 4 the term is 0 when off, and costs a flight into a mover's path when on."""
+    # a mover of radius 0.3 crossing the vehicle's line 1.2 m ahead, 0.6 m to its right
+    ahead = Course(level=4, goal=np.array([18.0, 0.0]), width=12.0, start_yaw=0.0,
+                   movers=np.array([[1.2, -0.6, 0.3, 0.5, 0.0]]))
+    for scale, expect_cost in ((0.0, False), (10.0, True)):
+        env = gym.make("QuadDepthAvoid-v0", level=4, mover_clearance_scale=scale)
+        env.reset(seed=0, options={"course": ahead})
+        costs = []
+        for _ in range(5):
+            _, _, term, trunc, info = env.step(np.array([1.0, 0.0], dtype=np.float32))
+            costs.append(info["reward_terms"]["mover"])
+            if term or trunc:
+                break
+        env.close()
+        assert (min(costs) < 0.0) == expect_cost, (scale, costs)
 
 
 def test_mixer_and_rotations():

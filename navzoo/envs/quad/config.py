@@ -65,6 +65,12 @@ class QuadConfig:
     clearance_window: int = bounded(40, 1, 512, "side of the central depth window for d_min (px)")
     clearance_threshold: float = bounded(0.5, 0.0, 10.0, "r_c is 0 when d_min >= this (m); paper 50 cm")
     clearance_scale: float = bounded(20.0, 0.0, 1e4, "r_c = clearance_scale (d_min - threshold) below it (per m)")
+    mover_clearance_scale: float = bounded(0.0, 0.0, 1e4, "ours, not the paper's: r_m = scale (d_cpa - "
+                                           "mover_clearance_distance) below it (per m); 0 = off")
+    mover_clearance_distance: float = bounded(0.5, 0.0, 10.0, "r_m is 0 when the predicted closest approach to "
+                                              "a mover's edge, vehicle extent removed, is at least this (m)")
+    mover_clearance_horizon: float = bounded(1.5, 0.0, 10.0, "look-ahead of the closest approach: the vehicle "
+                                             "keeps its velocity, the movers their paths (s)")
     progress_scale: float = bounded(10.0, 0.0, 1e4, "r_d = progress_scale (d_{t-1} - d_t) (per m)")
     goal_reward: float = bounded(200.0, 0.0, 1e6, "r_g on reaching the goal")
     heading_scale: float = bounded(0.5, 0.0, 1e3, "r_h = heading_scale cos(angle between velocity and goal)")

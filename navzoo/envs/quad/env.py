@@ -15,7 +15,7 @@ from navzoo.core.config import build_config, check_render_mode
 from navzoo.envs.quad.camera import DepthCamera
 from navzoo.envs.quad.config import QuadConfig
 from navzoo.envs.quad.controller import CascadedController, quat_to_euler, quat_to_matrix
-from navzoo.envs.quad.levels import LEVELS, Course, generate_course, nearest_obstacle
+from navzoo.envs.quad.levels import LEVELS, Course, generate_course, mover_closest_approach, nearest_obstacle
 from navzoo.envs.quad.reward import reward_terms
 from navzoo.envs.quad.vehicle import BODY_HALF_EXTENTS, PHYSICS_DT, Quadrotor
 from navzoo.envs.quad.world import build_world, move_movers
@@ -109,7 +109,9 @@ class QuadDepthAvoidEnv(gym.Env):
     ``R = r_c + r_d + r_g + r_h + r_s`` (Eqs. 3-10, ``navzoo.envs.quad.reward``): clearance
     from the minimum depth of the central 40 x 40 window (0 above 0.5 m, linear below,
     -200 on a crash), progress 10 per metre of goal distance gained, +200 at the goal,
-    heading 0.5 cos(velocity-to-goal angle), -1 per step and -200 on time-out. ``info``
+    heading 0.5 cos(velocity-to-goal angle), -1 per step and -200 on time-out. With
+    ``mover_clearance_scale`` > 0 (ours, off by default, a training signal read from the
+    simulator) a sixth term r_m costs a predicted close approach to a mover. ``info``
     has the terms under ``reward_terms``.
 
     ## Starting State
@@ -267,7 +269,7 @@ class QuadDepthAvoidEnv(gym.Env):
         obs, d_min = self._observe()
         terms = reward_terms(cfg, d_min=d_min, goal_distance_before=before, goal_distance=self._goal_distance,
                              heading_error=self._heading_error(pos, orn, vel), success=success, crash=crash,
-                             timeout=timeout)
+                             timeout=timeout, mover_approach=self._mover_approach(pos, vel))
         flags = {"collision": collision, "out_of_bounds": bool(out), "flipped": bool(flipped), "timeout": timeout}
         hit = self._hit(pos) if collision else ""
         return obs, float(sum(terms.values())), terminated, timeout, self._info(d_min, flags, success, terms, hit)
@@ -340,6 +342,15 @@ class QuadDepthAvoidEnv(gym.Env):
             direction = quat_to_euler(orn)[2]
         return float(wrap_angle(to_goal - direction))
 
+    def _mover_approach(self, pos, vel) -> float:
+        """d_cpa of the ``mover_clearance`` term (m; inf when the term is off or there are no movers)."""
+        cfg = self.config
+        if not cfg.mover_clearance_scale or not len(self.course.movers):
+            return float("inf")
+        edge = mover_closest_approach(self.course, pos[:2], vel[:2], self._steps * cfg.control_period,
+                                      cfg.mover_clearance_horizon)
+        return edge - max(BODY_HALF_EXTENTS[:2])
+
     def _mover_state(self, pos, orn) -> np.ndarray:
         """``observe_movers`` entries: per nearest mover (present, x, y, vx, vy) in the yaw frame."""
         k = self.config.observe_movers
@@ -399,7 +410,7 @@ class QuadDepthAvoidEnv(gym.Env):
             "path_length": self._path_length,
             "min_depth": d_min,
             "position": np.asarray(self._state[0], dtype=np.float64),
-            "reward_terms": terms or dict.fromkeys(("clearance", "progress", "goal", "heading", "step"), 0.0),
+            "reward_terms": terms or dict.fromkeys(("clearance", "progress", "goal", "heading", "step", "mover"), 0.0),
         }
 
     # ------------------------------------------------------------------ pickling

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 __all__ = ["Level", "LEVELS", "LEVEL_SETS", "level_params", "Course", "generate_course", "course_occupancy",
-           "course_difficulty", "nearest_obstacle", "OBSTACLE_KINDS"]
+           "course_difficulty", "nearest_obstacle", "mover_closest_approach", "OBSTACLE_KINDS"]
 
 OBSTACLE_HEIGHT = 5.0  # every obstacle stands on the ground and is taller than the ceiling
 WALL_THICKNESS = 0.3
@@ -212,6 +212,28 @@ def nearest_obstacle(course: Course, xy, t: float = 0.0) -> tuple[str, float]:
         if d[i] < best[1]:
             best = ("wall" if np.isclose(b[i, 2], WALL_THICKNESS / 2.0) else "box", float(d[i]))
     return best
+
+
+def mover_closest_approach(course: Course, xy, velocity, t: float, horizon: float, samples: int = 16) -> float:
+    """Smallest distance (m) from a point to a mover's edge over the next ``horizon`` seconds.
+
+    The point starts at ``xy`` at time ``t`` and keeps the constant ``velocity`` (m/s);
+    each mover follows its own trajectory (``Course.mover_positions``, bounces included).
+    Both are sampled at ``samples`` times evenly spaced over ``[t, t + horizon]``,
+    vectorised across samples and movers. ``inf`` without movers; negative inside one.
+    Used by the env's ``mover_clearance`` reward term (ours, not the paper's).
+    """
+    if horizon < 0.0 or not np.isfinite(horizon):
+        raise ValueError(f"horizon={horizon!r} must be a finite number >= 0 (s)")
+    if int(samples) != samples or samples < 1:
+        raise ValueError(f"samples={samples!r} must be an integer >= 1")
+    if not len(course.movers):
+        return float("inf")
+    taus = np.linspace(0.0, horizon, int(samples)) if samples > 1 else np.zeros(1)
+    point = np.asarray(xy, dtype=float)[:2] + taus[:, None] * np.asarray(velocity, dtype=float)[:2]  # (T, 2)
+    movers = np.stack([course.mover_positions(t + tau) for tau in taus])  # (T, K, 2)
+    gap = np.hypot(*(movers - point[:, None, :]).transpose(2, 0, 1)) - course.movers[:, 2]
+    return float(gap.min())
 
 
 def course_occupancy(course: Course, xs: np.ndarray, ys: np.ndarray, movers_at: float | None = None) -> np.ndarray:
