@@ -234,6 +234,11 @@ def test_movers_bounce_inside_the_corridor():
     ys = np.array([c.mover_positions(t)[0, 1] for t in np.linspace(0, 60, 601)])
     assert ys.max() <= 6.0 - 0.3 + 1e-9 and ys.min() >= -6.0 + 0.3 - 1e-9
     assert np.abs(np.diff(ys)).max() <= 0.5 * 0.1 + 1e-9  # moves at its speed, no jumps
+    times = np.linspace(0, 60, 601)
+    batched = c.mover_positions(times[:, None])  # (T, K, 2) in one call
+    assert batched.shape == (601, 1, 2)
+    np.testing.assert_allclose(batched[:, 0, 1], ys)
+    np.testing.assert_allclose(batched[:, 0, 0], 5.0)
 
 
 def test_level_api():

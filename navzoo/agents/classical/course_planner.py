@@ -216,7 +216,7 @@ class CoursePlanner:
         lo, hi = cfg.speed_limits
         t0 = self._steps * cfg.control_period  # one predict per env step since the reset
         times = np.arange(1, int(self.mover_horizon / cfg.control_period) + 1) * cfg.control_period
-        movers = np.stack([course.mover_positions(t0 + t) for t in times])  # (T, K, 2)
+        movers = course.mover_positions(t0 + times[:, None])  # (T, K, 2)
         reach = course.movers[:, 2] + self.mover_clearance
         candidates = np.linspace(speed_cap, -1.0, 5)
         distances = np.outer(lo + (candidates + 1.0) / 2.0 * (hi - lo), times).ravel()

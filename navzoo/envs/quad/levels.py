@@ -79,17 +79,20 @@ class Course:
     start_yaw: float | None = None  # heading at the start (rad); None draws it in +-0.3 rad
     levels: str = "standard"  # the LEVEL_SETS entry ``level`` refers to
 
-    def mover_positions(self, t: float) -> np.ndarray:
-        """(K, 2) mover centres at time t: each bounces between the corridor edges."""
+    def mover_positions(self, t) -> np.ndarray:
+        """(K, 2) mover centres at time t (s): each bounces between the corridor edges.
+
+        With an array of times of shape (T, 1) the result is (T, K, 2), one row per time.
+        """
         if not len(self.movers):
-            return np.zeros((0, 2))
+            return np.zeros((*np.shape(t)[:-1], 0, 2))
         x, y0, r, vy, _ = self.movers.T
         half = self.width / 2.0 - r
         span = 2.0 * half
         # triangle wave of period 2 span through y0
         s = np.mod(y0 + half + vy * t, 2.0 * span)
         y = np.where(s <= span, s, 2.0 * span - s) - half
-        return np.stack([x, y], axis=1)
+        return np.stack([np.broadcast_to(x, y.shape), y], axis=-1)
 
 
 def _zone(level: Level) -> tuple[float, float]:
@@ -229,9 +232,9 @@ def mover_closest_approach(course: Course, xy, velocity, t: float, horizon: floa
         raise ValueError(f"samples={samples!r} must be an integer >= 1")
     if not len(course.movers):
         return float("inf")
-    taus = np.linspace(0.0, horizon, int(samples)) if samples > 1 else np.zeros(1)
-    point = np.asarray(xy, dtype=float)[:2] + taus[:, None] * np.asarray(velocity, dtype=float)[:2]  # (T, 2)
-    movers = np.stack([course.mover_positions(t + tau) for tau in taus])  # (T, K, 2)
+    taus = np.linspace(0.0, horizon, int(samples))[:, None]  # (T, 1)
+    point = np.asarray(xy, dtype=float)[:2] + taus * np.asarray(velocity, dtype=float)[:2]  # (T, 2)
+    movers = course.mover_positions(t + taus)  # (T, K, 2)
     gap = np.hypot(*(movers - point[:, None, :]).transpose(2, 0, 1)) - course.movers[:, 2]
     return float(gap.min())
 
