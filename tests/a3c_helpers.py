@@ -99,3 +99,20 @@ class MovingBarEnv(gym.Env):
     def step(self, action):
         self.column, self.t = (self.column + self.speed) % self.size, self.t + 1
         return self._obs(), 0.0, False, self.t >= 8, {}
+
+
+class MovingBarMoverEnv(MovingBarEnv):
+    """:class:`MovingBarEnv` whose bar is a "mover": ``info["movers"]`` holds one row (in
+    range, x, y, vx, vy) with x the bar's left column / size * 2 - 1 and y, vx, vy = 0, and a
+    second, empty slot (not in range), the layout of QuadDepthAvoid's ``info_movers=2``."""
+
+    def _movers(self) -> np.ndarray:
+        return np.array([[1.0, self.column / self.size * 2.0 - 1.0, 0.0, 0.0, 0.0], [0.0] * 5])
+
+    def reset(self, *, seed=None, options=None):
+        obs, info = super().reset(seed=seed, options=options)
+        return obs, {**info, "movers": self._movers()}
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = super().step(action)
+        return obs, reward, terminated, truncated, {**info, "movers": self._movers()}

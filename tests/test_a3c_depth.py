@@ -70,7 +70,7 @@ def _train(depth_coef: float, updates: int) -> tuple[ActorCritic, list[float]]:
     obs, _ = env.reset(seed=0)
     hidden, losses = local.initial_state(), []
     for _ in range(updates):
-        obs, hidden, done, _, _, (_, _, _, depth_loss) = run_update(
+        obs, hidden, done, _, _, (_, _, _, depth_loss, _) = run_update(
             local, shared, optimizer, env, obs, hidden, {**HP, "depth_coef": depth_coef})
         losses.append(depth_loss)
         if done is not None:

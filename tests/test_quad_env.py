@@ -332,6 +332,29 @@ def test_observe_movers_gives_the_nearest_movers_in_the_yaw_frame():
         gym.make("QuadDepthAvoid-v0", observe_movers=9)
 
 
+def test_info_movers_lists_the_movers_along_the_course_in_the_yaw_frame():
+    env = gym.make("QuadDepthAvoid-v0", info_movers=3)
+    plain = gym.make("QuadDepthAvoid-v0")
+    assert env.observation_space == plain.observation_space  # training signal only
+    # listed along x, not by distance: the mover at x 14 m (out of the 10 m range) comes
+    # after the one at x 3 m although it is given first; heading +x, so the yaw frame is the world's
+    course = open_course(width=30.0, start_yaw=0.0,
+                         movers=np.array([[14.0, 0.0, 0.3, 0.5, 0.0], [3.0, 1.0, 0.3, -0.5, 0.0]]))
+    _, info = env.reset(seed=0, options={"course": course})
+    pos = env.unwrapped._state[0]
+    assert info["movers"].shape == (3, 5)
+    np.testing.assert_allclose(info["movers"][0], [1.0, (3.0 - pos[0]) / 10, (1.0 - pos[1]) / 10, 0.0, -0.5],
+                               atol=0.02)
+    np.testing.assert_allclose(info["movers"][1], [0.0, 1.0, (0.0 - pos[1]) / 10, 0.0, 0.5], atol=0.02)  # x clipped
+    np.testing.assert_array_equal(info["movers"][2], 0.0)  # no third mover
+    _, _, _, _, info = env.step(np.array([-1.0, 0.0]))  # 0.1 s later the near mover is 5 cm lower in y
+    pos = env.unwrapped._state[0]
+    assert info["movers"][0, 2] == pytest.approx((1.0 - 0.05 - pos[1]) / 10, abs=0.01)
+    assert "movers" not in plain.reset(seed=0)[1]
+    with pytest.raises(ValueError, match="info_movers"):
+        gym.make("QuadDepthAvoid-v0", info_movers=-1)
+
+
 def test_goal_bearing_and_distance_in_state():
     env = gym.make("QuadDepthAvoid-v0")
     course = open_course(goal=np.array([5.0, 5.0]), width=30.0)

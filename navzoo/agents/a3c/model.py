@@ -37,6 +37,21 @@ Environments", A3C with an LSTM), there predicted from RGB; our input already is
 the target is the next image, which only a model of the motion can predict. Not the
 paper's: its loss is the A3C loss alone.
 
+``mover_prediction=k`` (k > 0) adds an auxiliary head that predicts the next step's state
+of the first k movers along the course (relative position and velocity in the yaw frame,
+the env's ``info["movers"]``: QuadDepthAvoid's ``info_movers``) from the core's output and
+the action: an MLP (core + action -> 128 -> 4 k, tanh, as the targets lie in +-1). The
+worker adds its squared error over the movers in range (``mover_coef``), so only the
+movers, not the whole image, shape the encoder and the GRU, and a mover that has left the
+view still has a target (remembering it is the GRU's job). Not the paper's; a
+privileged-target auxiliary task in the line of Jaderberg et al. (2017, UNREAL) and
+Lample and Chaplot (2017, "Playing FPS Games with Deep Reinforcement Learning", game
+features predicted from the image). The targets are a training signal only; the policy
+still sees the paper's observation. Why: a mover ends 0.18-0.27 of the best models'
+level-4 episodes, most of them seen in the last 2 s and half of them hit from the side,
+and the whole-image next-depth task (``depth_prediction``) stalled level 1, where this
+head has no target and no gradient.
+
 ``layer_norm=True`` puts a LayerNorm (Ba, Kiros and Hinton 2016) on each branch before its
 last ReLU: on the flattened conv output and on the state layer's pre-activation. Why: a
 GRU-A3C + CL run stuck on level 1 for 2,500 episodes (``_n20_f4_mreg`` seed 2, training
@@ -62,8 +77,8 @@ from gymnasium import spaces
 from torch import nn
 from torch.distributions import Beta, Normal
 
-__all__ = ["ActorCritic", "BoxBeta", "DISTRIBUTIONS", "ObservationLayout", "depth_target", "observation_layout",
-           "to_tensor"]
+__all__ = ["ActorCritic", "BoxBeta", "DISTRIBUTIONS", "ObservationLayout", "depth_target", "mover_loss",
+           "observation_layout", "to_tensor"]
 
 DISTRIBUTIONS = ("gaussian", "beta")
 _BETA_START = 1.1  # alpha = beta at initialisation
@@ -127,6 +142,21 @@ def depth_target(image: torch.Tensor, pool: int) -> torch.Tensor:
         raise ValueError(f"pool={pool!r} must be >= 1")
     newest = image[:, -1:]
     return (-nn.functional.max_pool2d(-newest, pool)).flatten(1)
+
+
+def mover_loss(predicted: torch.Tensor, target) -> torch.Tensor:
+    """Squared error of a mover prediction (B, 4 k) against ``info["movers"]`` rows (k, 5) or
+    (B, k, 5) of (in range, x, y, vx, vy): summed over each mover's 4 entries, counted only
+    for movers in range, averaged over the k slots (0 when none is in range)."""
+    target = torch.as_tensor(np.asarray(target), dtype=predicted.dtype)
+    if target.ndim == 2:
+        target = target.unsqueeze(0)
+    k = predicted.shape[1] // 4
+    if target.ndim != 3 or target.shape[1:] != (k, 5) or target.shape[0] != predicted.shape[0]:
+        raise ValueError(f"mover target of shape {tuple(target.shape)} does not fit a prediction of "
+                         f"{tuple(predicted.shape)}: expected ({k}, 5) rows (in range, x, y, vx, vy) per sample")
+    error = (predicted.view(-1, k, 4) - target[..., 1:]).pow(2).sum(-1)
+    return (error * target[..., 0]).mean(1).sum()
 
 
 class BoxBeta:
@@ -201,7 +231,7 @@ class ActorCritic(nn.Module):
     def __init__(self, observation_space: spaces.Space, action_space: spaces.Space, recurrent: bool = True,
                  hidden_size: int = 256, init_log_std: float = -0.5, separate_critic: bool = False,
                  normalize_vector: bool = False, distribution: str = "gaussian", depth_prediction: int = 0,
-                 layer_norm: bool = False):
+                 layer_norm: bool = False, mover_prediction: int = 0):
         super().__init__()
         if distribution not in DISTRIBUTIONS:
             raise ValueError(f"distribution={distribution!r} must be one of {list(DISTRIBUTIONS)}")
@@ -254,6 +284,12 @@ class ActorCritic(nn.Module):
                 raise ValueError(f"depth_prediction={depth_prediction} is larger than the {h} x {w} image")
             self.depth_head = nn.Sequential(nn.Linear(self.hidden_size + n_act, 256), nn.ReLU(),
                                             nn.Linear(256, cells), nn.Sigmoid())
+        if int(mover_prediction) != mover_prediction or mover_prediction < 0:
+            raise ValueError(f"mover_prediction={mover_prediction!r} must be an integer >= 0 (0: off)")
+        self.mover_prediction = int(mover_prediction)
+        if self.mover_prediction:  # after the depth head, for the same reason
+            self.mover_head = nn.Sequential(nn.Linear(self.hidden_size + n_act, 128), nn.ReLU(),
+                                            nn.Linear(128, 4 * self.mover_prediction), nn.Tanh())
 
     @property
     def state_size(self) -> int:
@@ -322,6 +358,13 @@ class ActorCritic(nn.Module):
         if not self.depth_prediction:
             raise ValueError("predict_next_depth needs a model built with depth_prediction > 0")
         return self.depth_head(torch.cat([features, action], dim=1))
+
+    def predict_movers(self, features: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """The auxiliary head's prediction (B, 4 k) of the next step's ``info["movers"]``
+        entries (x, y, vx, vy per mover), from the actor's core output and the action taken."""
+        if not self.mover_prediction:
+            raise ValueError("predict_movers needs a model built with mover_prediction > 0")
+        return self.mover_head(torch.cat([features, action], dim=1))
 
     def forward_features(self, image, vector, hidden):
         """``forward``'s (a, b, value, new hidden) and the actor's core output (B, hidden)."""

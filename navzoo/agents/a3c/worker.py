@@ -9,7 +9,9 @@ truncation, 0 on termination), and the loss
 
 (plus ``depth_coef`` times the auxiliary next-depth loss, sum_t mean_cells (d^_t -
 d_{t+1})^2 with d_{t+1} = ``depth_target`` of the next observation, when the model has
-``depth_prediction``; plus ``mean_reg`` times sum_t |u_t|^2, u_t the Gaussian mean's
+``depth_prediction``; plus ``mover_coef`` times the auxiliary mover loss (``model.mover_loss``
+of the prediction against the next step's ``info["movers"]``) when the model has
+``mover_prediction``; plus ``mean_reg`` times sum_t |u_t|^2, u_t the Gaussian mean's
 pre-tanh activation, when ``mean_reg`` > 0), with A_t = R_t - V(s_t) detached (or, with
 ``gae_lambda`` < 1, the GAE advantage and its TD(lambda) target R_t = A_t + V(s_t)), the
 squared error optionally a Huber loss (``value_loss="huber"``), and the rewards
@@ -47,7 +49,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from navzoo.agents.a3c.model import ActorCritic, depth_target, to_tensor
+from navzoo.agents.a3c.model import ActorCritic, depth_target, mover_loss, to_tensor
 from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages
 from navzoo.callbacks.curriculum import rehearsal_level
 from navzoo.callbacks.milestones import play_episodes
@@ -128,12 +130,14 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     """One n-step rollout and update.
 
     Returns (obs, hidden, finished-episode info or None, steps, reward sum, (policy loss,
-    value loss, mean entropy, mean auxiliary depth loss (0 without the head))).
+    value loss, mean entropy, mean auxiliary depth loss, mean auxiliary mover loss (each 0
+    without its head))).
     """
     local.load_state_dict(shared.state_dict())
     hidden = hidden.detach()
     log_probs, values, entropies, rewards, vectors = [], [], [], [], []
     depth_errors = []  # per step: mean squared error of the next-depth prediction
+    mover_errors = []  # per step: squared error of the next mover states
     mean_penalties = []  # per step: squared pre-tanh activation of the Gaussian mean (mean_reg)
     mean_reg = hp.get("mean_reg", 0.0)
     terminated = truncated = False
@@ -157,6 +161,12 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
             target = depth_target(image, local.depth_prediction)
             predicted = local.predict_next_depth(features, action.detach().clamp(-1.0, 1.0))
             depth_errors.append((predicted - target).pow(2).mean())
+        if local.mover_prediction:
+            if "movers" not in info:
+                raise ValueError(f"mover_prediction={local.mover_prediction} needs the env's info['movers'] "
+                                 f"(QuadDepthAvoid-v0: info_movers={local.mover_prediction})")
+            predicted = local.predict_movers(features, action.detach().clamp(-1.0, 1.0))
+            mover_errors.append(mover_loss(predicted, info["movers"]))
         if terminated or truncated:
             break
     last_value = 0.0
@@ -178,6 +188,9 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     depth_loss = torch.stack(depth_errors).sum() if depth_errors else torch.zeros(())
     if depth_errors:
         loss = loss + hp.get("depth_coef", 1.0) * depth_loss
+    mover_total = torch.stack(mover_errors).sum() if mover_errors else torch.zeros(())
+    if mover_errors:
+        loss = loss + hp.get("mover_coef", 1.0) * mover_total
     if mean_penalties:
         loss = loss + mean_reg * torch.stack(mean_penalties).sum()
     local.zero_grad(set_to_none=True)
@@ -192,7 +205,7 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
         shared.update_vector_stats(torch.cat(vectors))
     local.zero_grad(set_to_none=True)
     losses = (float(policy_loss.detach()), float(value_loss.detach()), float(entropy.detach()) / len(rewards),
-              float(depth_loss.detach()) / len(rewards))
+              float(depth_loss.detach()) / len(rewards), float(mover_total.detach()) / len(rewards))
     done_info = None
     if terminated or truncated:
         done_info = {"terminated": terminated, "truncated": truncated, **info}
@@ -220,7 +233,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
         set_env_level(env, level)
         obs, _ = env.reset(seed=hp["seed"] * 1000 + rank + 100 * hp.get("session", 0))
         hidden = local.initial_state()
-        ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(4), 0
+        ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(5), 0
         t0 = time.perf_counter()
         parent = mp.parent_process()
         while not stop.is_set():
@@ -246,6 +259,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
                     "terminated": bool(done["terminated"]), "truncated": bool(done["truncated"]),
                     "policy_loss": losses_sum[0] / updates, "value_loss": losses_sum[1] / updates,
                     "entropy": losses_sum[2] / updates, "depth_loss": losses_sum[3] / updates,
+                    "mover_loss": losses_sum[4] / updates,
                     "learning_rate": lr, "seconds": time.perf_counter() - t0,
                 }
                 queue.put(("episode", rank, stats))
@@ -253,7 +267,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
                 set_env_level(env, level)
                 obs, _ = env.reset()
                 hidden = local.initial_state()
-                ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(4), 0
+                ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(5), 0
     except Exception:
         queue.put(("error", f"worker {rank}", traceback.format_exc()))
 

@@ -37,6 +37,9 @@ class QuadConfig:
     observe_time: bool = flag(False, "append the fraction of the step budget left to obs['state'] (Pardo et al. 2018)")
     observe_movers: int = bounded(0, 0, 8, "privileged: append the k nearest movers (present, relative position, "
                                   "velocity; body yaw frame) to obs['state']; not the paper's observation")
+    info_movers: int = bounded(0, 0, 8, "training signal only: info['movers'] holds the first k movers along the "
+                               "course as (k, 5) rows (in range, x, y, vx, vy; body yaw frame), zero rows "
+                               "past the last; the observation is unchanged")
     climb_rate_max: float = bounded(0.5, 0.01, 5.0, "climb-rate command range +- (m/s) with climb_action")
     # flight
     altitude: float = bounded(1.5, 0.3, 10.0, "flight altitude held by the controller (m)")

@@ -351,23 +351,45 @@ class QuadDepthAvoidEnv(gym.Env):
                                       cfg.mover_clearance_horizon)
         return edge - max(BODY_HALF_EXTENTS[:2])
 
+    def _mover_rows(self, pos, orn) -> np.ndarray:
+        """(K, 5) rows per mover of the course, sorted along x: (in range, x, y, vx, vy) in the
+        yaw frame, positions / ``MOVER_RANGE`` and velocities / ``MOVER_SPEED_SCALE`` (not
+        clipped); "in range" is 1 when the mover's centre is within ``MOVER_RANGE``."""
+        movers = self.course.movers
+        if not len(movers):
+            return np.zeros((0, 5))
+        t, dt = self._steps * self.config.control_period, 1e-3
+        now = self.course.mover_positions(t)
+        velocity = (self.course.mover_positions(t + dt) - now) / dt  # the triangle wave's slope
+        yaw = quat_to_euler(orn)[2]
+        c, s = math.cos(yaw), math.sin(yaw)
+        to_yaw = np.array([[c, s], [-s, c]])  # world -> yaw frame
+        rel = (now - np.asarray(pos[:2])) @ to_yaw.T
+        rows = np.empty((len(movers), 5))
+        rows[:, 0] = np.hypot(rel[:, 0], rel[:, 1]) <= MOVER_RANGE
+        rows[:, 1:3] = rel / MOVER_RANGE
+        rows[:, 3:5] = velocity @ to_yaw.T / MOVER_SPEED_SCALE
+        return rows[np.argsort(movers[:, 0], kind="stable")]
+
     def _mover_state(self, pos, orn) -> np.ndarray:
         """``observe_movers`` entries: per nearest mover (present, x, y, vx, vy) in the yaw frame."""
         k = self.config.observe_movers
         out = np.zeros((k, 5))
-        if len(self.course.movers):
-            t, dt = self._steps * self.config.control_period, 1e-3
-            now = self.course.mover_positions(t)
-            velocity = (self.course.mover_positions(t + dt) - now) / dt  # the triangle wave's slope
-            yaw = quat_to_euler(orn)[2]
-            c, s = math.cos(yaw), math.sin(yaw)
-            to_yaw = np.array([[c, s], [-s, c]])  # world -> yaw frame
-            rel = (now - np.asarray(pos[:2])) @ to_yaw.T
-            order = np.argsort(np.hypot(rel[:, 0], rel[:, 1]))[:k]
-            out[:len(order), 0] = 1.0
-            out[:len(order), 1:3] = rel[order] / MOVER_RANGE
-            out[:len(order), 3:5] = (velocity @ to_yaw.T)[order] / MOVER_SPEED_SCALE
+        rows = self._mover_rows(pos, orn)
+        if len(rows):
+            order = np.argsort(np.hypot(rows[:, 1], rows[:, 2]))[:k]
+            out[:len(order)] = rows[order]
+            out[:len(order), 0] = 1.0  # present, in range or not
         return out.ravel()
+
+    def _mover_info(self) -> np.ndarray:
+        """``info["movers"]``: the first ``info_movers`` rows of :meth:`_mover_rows`, clipped to
+        +-1 and zero-padded."""
+        k = self.config.info_movers
+        out = np.zeros((k, 5))
+        rows = self._mover_rows(self._state[0], self._state[1])[:k]
+        out[:len(rows)] = np.clip(rows, -1.0, 1.0)
+        return out
 
     def _observe(self) -> tuple[dict, float]:
         cfg = self.config
@@ -411,6 +433,7 @@ class QuadDepthAvoidEnv(gym.Env):
             "min_depth": d_min,
             "position": np.asarray(self._state[0], dtype=np.float64),
             "reward_terms": terms or dict.fromkeys(("clearance", "progress", "goal", "heading", "step", "mover"), 0.0),
+            **({"movers": self._mover_info()} if self.config.info_movers else {}),
         }
 
     # ------------------------------------------------------------------ pickling

@@ -1,0 +1,23 @@
+# @package _global_
+# quad_gru_a3c_cl_n20_f4_mreg_n10_ln (the best column) with an auxiliary task: predict the
+# next step's relative position and velocity of the three movers along the course from the
+# GRU's output and the action (mover_prediction: 3, targets from the env's info['movers'],
+# info_movers: 3; a training signal only, the policy sees the paper's observation). Why:
+# movers end 0.18-0.27 of the best models' level-4 episodes, nearly all seen in the last
+# 2 s and about half hit from the side; the mover-clearance reward (_mclear) did not reduce
+# them, and the whole-image next-depth task (_n20_depth) stalled level 1, where this head
+# has no target (levels 1-3 have no movers). mover_coef 0.2, fixed before any run from
+# trunk-gradient norms on 30 level-4 rollouts (10 steps, episode seeds from 7,900,000) with
+# an untrained head: on the trained _n10_ln seed 5 model the mover loss's trunk gradient is
+# 12.5 x coef against the A3C loss's 8.1 (medians), on a fresh model 32 x coef against 12,
+# so at 0.2 it is ~30-50 % of the A3C gradient when level 4 starts and falls as the head learns.
+defaults:
+  - quad_gru_a3c_cl_n20_f4_mreg_n10_ln
+name: quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred
+env:
+  kwargs:
+    info_movers: 3
+agent:
+  model:
+    mover_prediction: 3
+    mover_coef: 0.2
