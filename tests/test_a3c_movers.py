@@ -109,7 +109,7 @@ def test_quad_info_movers_fit_the_head():
     a, b, _, _, features = model.forward_features(image, vector, model.initial_state())
     obs, _, _, _, info = env.step(np.zeros(2))
     assert info["movers"].shape == (3, 5) and info["movers"][:, 0].sum() == 3
-    assert float(mover_loss(model.predict_movers(features, a), info["movers"])) > 0
+    assert float(mover_loss(model.predict_movers(features, a), info["movers"]).detach()) > 0
 
 
 def test_agent_with_mover_head_round_trips(tmp_path):
