@@ -116,3 +116,26 @@ class MovingBarMoverEnv(MovingBarEnv):
     def step(self, action):
         obs, reward, terminated, truncated, info = super().step(action)
         return obs, reward, terminated, truncated, {**info, "movers": self._movers()}
+
+
+def train_aux_head(env, model_kwargs: dict, hp: dict, updates: int, loss_index: int):
+    """Seeded ``run_update`` loop on ``env`` with Adam (lr 1e-3) on a shared model built with
+    ``model_kwargs``; returns (shared model, the per-update entry ``loss_index`` of the losses)."""
+    import torch
+
+    from navzoo.agents.a3c.model import ActorCritic
+    from navzoo.agents.a3c.worker import run_update
+
+    torch.manual_seed(0)
+    shared = ActorCritic(env.observation_space, env.action_space, **model_kwargs)
+    local = ActorCritic(env.observation_space, env.action_space, **model_kwargs)
+    optimizer = torch.optim.Adam(shared.parameters(), lr=1e-3)
+    obs, _ = env.reset(seed=0)
+    hidden, losses = local.initial_state(), []
+    for _ in range(updates):
+        obs, hidden, done, _, _, losses_t = run_update(local, shared, optimizer, env, obs, hidden, hp)
+        losses.append(losses_t[loss_index])
+        if done is not None:
+            obs, _ = env.reset()
+            hidden = local.initial_state()
+    return shared, losses

@@ -13,9 +13,8 @@ from gymnasium import spaces
 import navzoo.envs  # noqa: F401  (registers the ids)
 from navzoo.agents.a3c.agent import GRUA3C
 from navzoo.agents.a3c.model import ActorCritic, depth_target, to_tensor
-from navzoo.agents.a3c.worker import run_update
 
-from .a3c_helpers import MovingBarEnv, counting_env
+from .a3c_helpers import MovingBarEnv, counting_env, train_aux_head
 
 # value_coef 0: with rewards all 0 the critic's near-zero gradients, taken at full size by
 # Adam, drove this toy's conv features to ~80 and saturated the GRU (measured); that would
@@ -62,21 +61,8 @@ def test_depth_head_shapes_and_bad_values():
 
 
 def _train(depth_coef: float, updates: int) -> tuple[ActorCritic, list[float]]:
-    torch.manual_seed(0)
-    env = MovingBarEnv()
-    shared = ActorCritic(env.observation_space, env.action_space, hidden_size=32, depth_prediction=6)
-    local = ActorCritic(env.observation_space, env.action_space, hidden_size=32, depth_prediction=6)
-    optimizer = torch.optim.Adam(shared.parameters(), lr=1e-3)
-    obs, _ = env.reset(seed=0)
-    hidden, losses = local.initial_state(), []
-    for _ in range(updates):
-        obs, hidden, done, _, _, (_, _, _, depth_loss, _) = run_update(
-            local, shared, optimizer, env, obs, hidden, {**HP, "depth_coef": depth_coef})
-        losses.append(depth_loss)
-        if done is not None:
-            obs, _ = env.reset()
-            hidden = local.initial_state()
-    return shared, losses
+    return train_aux_head(MovingBarEnv(), {"hidden_size": 32, "depth_prediction": 6},
+                          {**HP, "depth_coef": depth_coef}, updates, loss_index=3)
 
 
 def test_rollouts_train_the_head_to_predict_the_next_image():

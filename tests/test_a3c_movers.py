@@ -15,7 +15,7 @@ from navzoo.agents.a3c.agent import GRUA3C
 from navzoo.agents.a3c.model import ActorCritic, mover_loss, to_tensor
 from navzoo.agents.a3c.worker import run_update
 
-from .a3c_helpers import MovingBarEnv, MovingBarMoverEnv, counting_env
+from .a3c_helpers import MovingBarEnv, MovingBarMoverEnv, counting_env, train_aux_head
 
 HP = {"n_steps": 8, "gamma": 0.99, "entropy_coef": 0.0, "value_coef": 0.0, "max_grad_norm": 40.0}
 ACT = spaces.Box(-1, 1, (2,), np.float32)
@@ -56,21 +56,8 @@ def test_mover_head_shapes_and_bad_values():
 
 
 def _train(mover_coef: float, updates: int) -> tuple[ActorCritic, list[float]]:
-    torch.manual_seed(0)
-    env = MovingBarMoverEnv()
-    shared = ActorCritic(env.observation_space, env.action_space, hidden_size=32, mover_prediction=2)
-    local = ActorCritic(env.observation_space, env.action_space, hidden_size=32, mover_prediction=2)
-    optimizer = torch.optim.Adam(shared.parameters(), lr=1e-3)
-    obs, _ = env.reset(seed=0)
-    hidden, losses = local.initial_state(), []
-    for _ in range(updates):
-        obs, hidden, done, _, _, losses_t = run_update(local, shared, optimizer, env, obs, hidden,
-                                                        {**HP, "mover_coef": mover_coef})
-        losses.append(losses_t[4])
-        if done is not None:
-            obs, _ = env.reset()
-            hidden = local.initial_state()
-    return shared, losses
+    return train_aux_head(MovingBarMoverEnv(), {"hidden_size": 32, "mover_prediction": 2},
+                          {**HP, "mover_coef": mover_coef}, updates, loss_index=4)
 
 
 def test_rollouts_train_the_head_to_predict_the_next_mover_state():
