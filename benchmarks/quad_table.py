@@ -63,12 +63,12 @@ ORDER = ["quad_a3c", "quad_gru_a3c", "quad_gru_a3c_cl", "quad_a3c_n20", "quad_gr
          "quad_a2c", "quad_recurrent_ppo"]
 # the columns of the Table-2-shaped table and the curves: the paper's three agents at its
 # parameters (n = 5) and at n = 20, the curriculum variant with the best pooled final
-# success over three or more seeds (_n20_f4_mreg_n10_ln) and the chain it modifies
-# (_n20_f4_mreg, then _n20_f4_mreg_n10), and the SB3 baselines; every other variant is
+# success over three or more seeds (_n20_f4_mreg_n10_ln_mpred) and the chain it modifies
+# (_n20_f4_mreg, _n20_f4_mreg_n10, then _n20_f4_mreg_n10_ln), and the SB3 baselines; every other variant is
 # in the one-row-per-experiment table and the bar chart
 HEADLINE = ["quad_a3c", "quad_gru_a3c", "quad_gru_a3c_cl", "quad_a3c_n20", "quad_gru_a3c_n20", "quad_gru_a3c_cl_n20",
             "quad_gru_a3c_cl_n20_f4_mreg", "quad_gru_a3c_cl_n20_f4_mreg_n10", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln",
-            "quad_a2c", "quad_recurrent_ppo"]
+            "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred", "quad_a2c", "quad_recurrent_ppo"]
 PAPER_TOP = 0.72  # spec/quad_gru_a3c.md Table 2: GRU-A3C + CL after 5,000 episodes
 
 

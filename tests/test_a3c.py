@@ -731,7 +731,8 @@ def test_sb3_milestone_evaluation_normalises_observations_like_training(tmp_path
     assert abs(float(expected[0])) > 0.1 and np.allclose(seen[0], expected)
 
 
-@pytest.mark.parametrize("name", ["quad_gru_a3c_cl", "quad_gru_a3c_cl_n20", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln"])
+@pytest.mark.parametrize("name", ["quad_gru_a3c_cl", "quad_gru_a3c_cl_n20", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln",
+                                  "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred"])
 def test_shipped_quad_checkpoints_load_and_act_on_their_env(name):
     """The pretrained GRU-A3C + CL models stay under 5 MB and act on the env they name."""
     from .zoo_helpers import ROOT
