@@ -59,15 +59,17 @@ ORDER = ["quad_a3c", "quad_gru_a3c", "quad_gru_a3c_cl", "quad_a3c_n20", "quad_gr
          "quad_gru_a3c_cl_n20_f4_mreg_clear_fov120", "quad_gru_a3c_cl_n20_f4_mreg_n10",
          "quad_gru_a3c_cl_n20_f4_mreg_lr3", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln",
          "quad_gru_a3c_cl_n20_f4_mreg_n5_ln", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mclear",
-         "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred",
-         "quad_a2c", "quad_recurrent_ppo"]
+         "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred", "quad_a3c_n20_f4_mreg_n10_ln",
+         "quad_gru_a3c_n20_f4_mreg_n10_ln", "quad_a2c", "quad_recurrent_ppo"]
 # the columns of the Table-2-shaped table and the curves: the paper's three agents at its
 # parameters (n = 5) and at n = 20, the curriculum variant with the best pooled final
 # success over three or more seeds (_n20_f4_mreg_n10_ln_mpred) and the chain it modifies
-# (_n20_f4_mreg, _n20_f4_mreg_n10, then _n20_f4_mreg_n10_ln), and the SB3 baselines; every other variant is
-# in the one-row-per-experiment table and the bar chart
+# (_n20_f4_mreg, _n20_f4_mreg_n10, then _n20_f4_mreg_n10_ln), A3C and GRU-A3C without the
+# curriculum at _n10_ln's settings (the paper's ordering there), and the SB3 baselines; every
+# other variant is in the one-row-per-experiment table and the bar chart
 HEADLINE = ["quad_a3c", "quad_gru_a3c", "quad_gru_a3c_cl", "quad_a3c_n20", "quad_gru_a3c_n20", "quad_gru_a3c_cl_n20",
-            "quad_gru_a3c_cl_n20_f4_mreg", "quad_gru_a3c_cl_n20_f4_mreg_n10", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln",
+            "quad_gru_a3c_cl_n20_f4_mreg", "quad_gru_a3c_cl_n20_f4_mreg_n10", "quad_a3c_n20_f4_mreg_n10_ln",
+            "quad_gru_a3c_n20_f4_mreg_n10_ln", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln",
             "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred", "quad_a2c", "quad_recurrent_ppo"]
 PAPER_TOP = 0.72  # spec/quad_gru_a3c.md Table 2: GRU-A3C + CL after 5,000 episodes
 
@@ -195,13 +197,16 @@ def plot(runs: list[dict], path: Path) -> None:
     finals = {e: v for e, v in finals.items() if v is not None}
     fig, (ax, bars) = plt.subplots(1, 2, figsize=(13, max(4.5, 0.22 * len(finals) + 1.5)),
                                    gridspec_kw={"width_ratios": [1, 1.1]})
-    for exp, seed_runs in by_experiment(headline(runs)).items():
+    curves = by_experiment(headline(runs))
+    colours = plt.cm.tab20(np.arange(len(curves)) % 20)  # the default cycle repeats after 10
+    for colour, (exp, seed_runs) in zip(colours, curves.items()):
         milestones = milestones_of(seed_runs)
         arr = np.array([[next((e["success_rate"] for e in r["evaluations"] if e["milestone"] == m), np.nan)
                          for m in milestones] for r in seed_runs], dtype=float)
-        ax.plot(milestones, np.nanmean(arr, axis=0), marker="o", label=f"{exp} ({_seeds(len(seed_runs))})")
+        ax.plot(milestones, np.nanmean(arr, axis=0), marker="o", color=colour,
+                label=f"{exp} ({_seeds(len(seed_runs))})")
         if len(seed_runs) > 1:
-            ax.fill_between(milestones, np.nanmin(arr, axis=0), np.nanmax(arr, axis=0), alpha=0.15)
+            ax.fill_between(milestones, np.nanmin(arr, axis=0), np.nanmax(arr, axis=0), color=colour, alpha=0.12)
     ax.axhline(PAPER_TOP, color="k", ls="--", lw=1, label=f"paper, GRU-A3C + CL at 5,000 ({PAPER_TOP})")
     ax.set_xlabel("training episodes")
     ax.set_ylabel("success rate on level 4")
