@@ -1,0 +1,56 @@
+"""benchmarks/quad_mover_probe.py: the mover head's error per entry against the best constant."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import navzoo.envs  # noqa: F401  (registers the ids)
+from navzoo.agents.a3c.agent import GRUA3C
+
+from .zoo_helpers import load_benchmark
+
+ENV_KWARGS = {"level": 4, "info_movers": 3, "max_steps": 30}
+
+
+def _run_folder(root, mover_prediction: int):
+    """A run folder as ``navzoo train`` writes it, holding an untrained model."""
+    agent = GRUA3C({"id": "QuadDepthAvoid-v0", "kwargs": ENV_KWARGS}, n_workers=1, hidden_size=16,
+                   mover_prediction=mover_prediction)
+    agent.save(root / "final_model.pt", include_optimizer=False)
+    kwargs = "".join(f"    {k}: {v}\n" for k, v in ENV_KWARGS.items())
+    (root / "config.yaml").write_text(f"name: probe\nseed: 0\nenv:\n  id: QuadDepthAvoid-v0\n  kwargs:\n{kwargs}"
+                                      "agent:\n  kind: a3c\n")
+    return root
+
+
+def test_errors_against_the_constant_by_hand():
+    probe = load_benchmark("quad_mover_probe")
+    target = np.array([[0.0, 1.0, 0.0, 0.0], [1.0, 1.0, 2.0, 0.0]])
+    predicted = np.array([[0.5, 1.0, 1.0, 0.0], [0.5, 1.0, 1.0, 0.0]])  # the means of x and vx: the constant
+    head, constant = probe.errors({"predicted": predicted, "target": target})
+    np.testing.assert_allclose(head, [0.25, 0.0, 1.0, 0.0])
+    np.testing.assert_allclose(constant, head)  # predicting the mean is the best constant
+    with pytest.raises(ValueError, match="no mover"):
+        probe.errors({"predicted": np.zeros((0, 4)), "target": np.zeros((0, 4))})
+
+
+def test_probe_of_a_run_folder(tmp_path):
+    probe = load_benchmark("quad_mover_probe")
+    run = _run_folder(tmp_path / "with_head", mover_prediction=3)
+    out = tmp_path / "probe.md"
+    assert probe.main(["--runs", str(run), "--episodes", "2", "--out", str(out)]) == 0
+    row = [line for line in out.read_text().splitlines() if line.startswith(f"| {run}")][0]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    steps, samples = int(cells[1]), int(cells[2])
+    assert 2 <= steps <= 60 and samples > 0  # level 4 has movers within 10 m of the start
+    pairs = probe.probe(run, 2, progress=False)  # the same deterministic episodes again
+    assert pairs["steps"] == steps and pairs["predicted"].shape == pairs["target"].shape == (samples, 4)
+    assert np.abs(pairs["target"]).max() <= 1.0 and np.abs(pairs["predicted"]).max() < 1.0  # clipped / tanh
+    head, constant = probe.errors(pairs)
+    assert cells[3:8] == [f"{h:.3f} / {c:.3f}" for h, c in zip(head, constant)] + \
+        [f"{head.sum():.3f} / {constant.sum():.3f}"]
+    with pytest.raises(ValueError, match="mover_prediction=0"):
+        probe.probe(_run_folder(tmp_path / "plain", mover_prediction=0), 1, progress=False)
+    with pytest.raises(SystemExit, match="episodes"):
+        probe.main(["--runs", str(run), "--episodes", "0"])
