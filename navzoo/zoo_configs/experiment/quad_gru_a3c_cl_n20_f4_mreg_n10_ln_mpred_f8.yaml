@@ -7,7 +7,8 @@
 # 5 cm per 0.1 s frame: at 84 px over 90 degrees (1.07 deg per px) that is about 1 px per
 # frame at 3 m and 0.5 px at 6 m, so 4 images (0.3 s) show it move 1.5-3 px and 8 images
 # (0.7 s) 3.5-7 px. The head stays on as the probe of whether the motion became readable.
-# Seed count fixed before any run: five (0-4), all counted; seeds 0 and 1 first, one per core.
+# Seed count fixed before any run: five (0-4), all counted; seeds 0-2 first (0 and 1 pinned
+# one per core, 2 beside them).
 defaults:
   - quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred
 name: quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_f8
