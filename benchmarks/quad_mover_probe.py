@@ -47,7 +47,8 @@ def probe(run: str | Path, episodes: int, level: int = 4, seed_base: int = SEED_
     if not k:
         env.close()
         raise ValueError(f"run {run} has no mover-prediction head (mover_prediction=0): nothing to probe")
-    if env.unwrapped.config.info_movers < k:
+    if env.unwrapped.config.info_movers < k:  # a run trained without the targets: rebuild with them
+        env.close()
         env = gym.make("QuadDepthAvoid-v0", **{**env_kwargs, "level": level, "info_movers": k})
     predicted, target, steps = [], [], 0
     for i in tqdm(range(episodes), desc=f"{run}", disable=not progress):
