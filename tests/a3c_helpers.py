@@ -118,6 +118,32 @@ class MovingBarMoverEnv(MovingBarEnv):
         return obs, reward, terminated, truncated, {**info, "movers": self._movers()}
 
 
+class MovingBarColumnsEnv(MovingBarEnv):
+    """:class:`MovingBarEnv` whose bar is a mover seen in ``info["mover_columns"]``: per strip
+    of 6 image columns, the fraction of its pixels that show the bar (the layout of
+    QuadDepthAvoid's ``info_mover_columns=6``; 6 strips). The bar starts on a strip boundary,
+    so the target is one whole strip, the one after the bar's current strip."""
+
+    strip = 6
+
+    def _obs(self):
+        self.column -= self.column % self.strip  # the bar starts on a strip boundary: it fills one strip
+        return super()._obs()
+
+    def _columns(self) -> np.ndarray:
+        shown = np.zeros(self.size)
+        shown[(self.column + np.arange(6)) % self.size] = 1.0
+        return shown.reshape(-1, self.strip).mean(1)
+
+    def reset(self, *, seed=None, options=None):
+        obs, info = super().reset(seed=seed, options=options)
+        return obs, {**info, "mover_columns": self._columns()}
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = super().step(action)
+        return obs, reward, terminated, truncated, {**info, "mover_columns": self._columns()}
+
+
 def train_aux_head(env, model_kwargs: dict, hp: dict, updates: int, loss_index: int):
     """Seeded ``run_update`` loop on ``env`` with Adam (lr 1e-3) on a shared model built with
     ``model_kwargs``; returns (shared model, the per-update entry ``loss_index`` of the losses)."""

@@ -17,7 +17,7 @@ curriculum level, logs to TensorBoard (``rollout/ep_return``, ``rollout/success_
 ``curriculum/window_success_rate`` (the promotion window: episodes at the current level),
 ``curriculum/level``, ``time/SPS``, ``train/policy_loss``, ``train/value_loss``,
 ``train/entropy``, ``train/learning_rate``, ``train/depth_loss`` (with ``depth_prediction``),
-``train/mover_loss`` (with ``mover_prediction``),
+``train/mover_loss`` (with ``mover_prediction``), ``train/mover_columns_loss`` (with ``mover_columns``),
 ``eval/success_rate``), shows a progress bar and writes checkpoints.
 A worker that raises stops the run with that worker's traceback (``WorkerError``) and no
 process left behind; Ctrl-C (or SIGTERM) writes a checkpoint and stops; ``learn(resume=True)`` in the
@@ -96,6 +96,7 @@ class GRUA3C:
                  separate_critic: bool = False, normalize_vector: bool = False, distribution: str = "gaussian",
                  depth_prediction: int = 0, depth_coef: float = 1.0, mean_reg: float = 0.0,
                  layer_norm: bool = False, mover_prediction: int = 0, mover_coef: float = 1.0,
+                 mover_columns: int = 0, mover_columns_coef: float = 1.0,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
                  eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100):
@@ -121,6 +122,8 @@ class GRUA3C:
             raise ValueError(f"depth_coef={depth_coef!r} must be >= 0")
         if not mover_coef >= 0:
             raise ValueError(f"mover_coef={mover_coef!r} must be >= 0")
+        if not mover_columns_coef >= 0:
+            raise ValueError(f"mover_columns_coef={mover_columns_coef!r} must be >= 0")
         if not mean_reg >= 0:
             raise ValueError(f"mean_reg={mean_reg!r} must be >= 0")
         if mean_reg > 0 and distribution != "gaussian":
@@ -134,13 +137,15 @@ class GRUA3C:
                              "hidden_size": int(hidden_size), "init_log_std": float(init_log_std),
                              "separate_critic": bool(separate_critic), "normalize_vector": bool(normalize_vector),
                              "distribution": str(distribution), "depth_prediction": depth_prediction,
-                             "layer_norm": bool(layer_norm), "mover_prediction": mover_prediction}
+                             "layer_norm": bool(layer_norm), "mover_prediction": mover_prediction,
+                             "mover_columns": mover_columns}
         self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
                    "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
                    "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule),
                    "lr_final": float(lr_final), "gae_lambda": float(gae_lambda), "value_loss": str(value_loss),
                    "depth_coef": float(depth_coef), "mean_reg": float(mean_reg),
-                   "mover_coef": float(mover_coef), "seed": int(seed)}
+                   "mover_coef": float(mover_coef), "mover_columns_coef": float(mover_columns_coef),
+                   "seed": int(seed)}
         self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
         self.curriculum = curriculum
         self.level = level if curriculum is None else curriculum.level
@@ -348,6 +353,8 @@ class GRUA3C:
             writer.add_scalar("train/depth_loss", stats["depth_loss"], step)
         if self.model.mover_prediction:
             writer.add_scalar("train/mover_loss", stats["mover_loss"], step)
+        if self.model.mover_columns:
+            writer.add_scalar("train/mover_columns_loss", stats["mover_columns_loss"], step)
 
     # ------------------------------------------------------------------ inference
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):

@@ -52,6 +52,22 @@ level-4 episodes, most of them seen in the last 2 s and half of them hit from th
 and the whole-image next-depth task (``depth_prediction``) stalled level 1, where this
 head has no target and no gradient.
 
+``mover_columns=p`` (p > 0; needs an image part) adds an auxiliary head that predicts, per
+strip of p columns of the next depth image, the fraction of its pixels that show a mover
+(the env's ``info["mover_columns"]``: QuadDepthAvoid's ``info_mover_columns``) from the
+core's output and the action: an MLP (core + action -> 128 -> strips, sigmoid). The worker
+adds its squared error summed over the strips (``mover_columns_coef``). Not the paper's; a
+dense, image-aligned privileged target (the game-feature / segmentation auxiliaries of
+Lample and Chaplot 2017 and Jaderberg et al. 2017), a training signal only. Why: the
+``mover_prediction`` head hardly learned where the movers are from the image (sideways
+position error 0.10-0.13 against 0.09-0.19 for the best constant, about 3 m rms, no
+better than it on one seed of six; sideways velocity never better than the constant, with
+4 or 8 images: ``benchmarks/quad_mover_probe.py``), and a
+mover looks like a tree in one depth image: only its motion across the frames tells it
+apart. This target asks for exactly that (which obstacle in view is a mover, and where it
+will be), with one output per bearing, instead of three slot coordinates whose order the
+head must also guess. Levels 1-3 have no movers, so the target there is all zeros.
+
 ``layer_norm=True`` puts a LayerNorm (Ba, Kiros and Hinton 2016) on each branch before its
 last ReLU: on the flattened conv output and on the state layer's pre-activation. Why: a
 GRU-A3C + CL run stuck on level 1 for 2,500 episodes (``_n20_f4_mreg`` seed 2, training
@@ -78,6 +94,7 @@ from torch import nn
 from torch.distributions import Beta, Normal
 
 __all__ = ["ActorCritic", "BoxBeta", "DISTRIBUTIONS", "ObservationLayout", "depth_target", "mover_loss",
+           "mover_columns_loss",
            "observation_layout", "to_tensor"]
 
 DISTRIBUTIONS = ("gaussian", "beta")
@@ -159,6 +176,18 @@ def mover_loss(predicted: torch.Tensor, target) -> torch.Tensor:
     return (error * target[..., 0]).mean(1).sum()
 
 
+def mover_columns_loss(predicted: torch.Tensor, target) -> torch.Tensor:
+    """Squared error of a mover-column prediction (B, S) against ``info["mover_columns"]``
+    (S,) or (B, S): summed over the S strips and the batch."""
+    target = torch.as_tensor(np.asarray(target), dtype=predicted.dtype)
+    if target.ndim == 1:
+        target = target.unsqueeze(0)
+    if target.shape != predicted.shape:
+        raise ValueError(f"mover-column target of shape {tuple(target.shape)} does not fit a prediction of "
+                         f"{tuple(predicted.shape)}: expected one fraction per strip of the image")
+    return (predicted - target).pow(2).sum()
+
+
 class BoxBeta:
     """Beta(alpha, beta) mapped affinely onto [-1, 1]: x = 2u - 1 (per action dimension).
 
@@ -231,7 +260,7 @@ class ActorCritic(nn.Module):
     def __init__(self, observation_space: spaces.Space, action_space: spaces.Space, recurrent: bool = True,
                  hidden_size: int = 256, init_log_std: float = -0.5, separate_critic: bool = False,
                  normalize_vector: bool = False, distribution: str = "gaussian", depth_prediction: int = 0,
-                 layer_norm: bool = False, mover_prediction: int = 0):
+                 layer_norm: bool = False, mover_prediction: int = 0, mover_columns: int = 0):
         super().__init__()
         if distribution not in DISTRIBUTIONS:
             raise ValueError(f"distribution={distribution!r} must be one of {list(DISTRIBUTIONS)}")
@@ -290,6 +319,17 @@ class ActorCritic(nn.Module):
         if self.mover_prediction:  # after the depth head, for the same reason
             self.mover_head = nn.Sequential(nn.Linear(self.hidden_size + n_act, 128), nn.ReLU(),
                                             nn.Linear(128, 4 * self.mover_prediction), nn.Tanh())
+        if int(mover_columns) != mover_columns or mover_columns < 0:
+            raise ValueError(f"mover_columns={mover_columns!r} must be an integer >= 0 (0: off)")
+        self.mover_columns = int(mover_columns)
+        if self.mover_columns:  # after the mover head, for the same reason
+            if self.layout.image_key is None:
+                raise ValueError(f"mover_columns={mover_columns} needs an image part; {observation_space} has none")
+            width = self.layout.image_shape[-1]
+            if width % self.mover_columns:
+                raise ValueError(f"mover_columns={mover_columns} must divide the image width {width}")
+            self.mover_columns_head = nn.Sequential(nn.Linear(self.hidden_size + n_act, 128), nn.ReLU(),
+                                                    nn.Linear(128, width // self.mover_columns), nn.Sigmoid())
 
     @property
     def state_size(self) -> int:
@@ -365,6 +405,13 @@ class ActorCritic(nn.Module):
         if not self.mover_prediction:
             raise ValueError("predict_movers needs a model built with mover_prediction > 0")
         return self.mover_head(torch.cat([features, action], dim=1))
+
+    def predict_mover_columns(self, features: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """The auxiliary head's prediction (B, strips) of the next step's ``info["mover_columns"]``,
+        from the actor's core output and the action taken."""
+        if not self.mover_columns:
+            raise ValueError("predict_mover_columns needs a model built with mover_columns > 0")
+        return self.mover_columns_head(torch.cat([features, action], dim=1))
 
     def forward_features(self, image, vector, hidden):
         """``forward``'s (a, b, value, new hidden) and the actor's core output (B, hidden)."""

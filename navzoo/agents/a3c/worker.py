@@ -11,7 +11,9 @@ truncation, 0 on termination), and the loss
 d_{t+1})^2 with d_{t+1} = ``depth_target`` of the next observation, when the model has
 ``depth_prediction``; plus ``mover_coef`` times the auxiliary mover loss (``model.mover_loss``
 of the prediction against the next step's ``info["movers"]``) when the model has
-``mover_prediction``; plus ``mean_reg`` times sum_t |u_t|^2, u_t the Gaussian mean's
+``mover_prediction``; plus ``mover_columns_coef`` times the auxiliary mover-column loss
+(``model.mover_columns_loss`` against the next step's ``info["mover_columns"]``) when the
+model has ``mover_columns``; plus ``mean_reg`` times sum_t |u_t|^2, u_t the Gaussian mean's
 pre-tanh activation, when ``mean_reg`` > 0), with A_t = R_t - V(s_t) detached (or, with
 ``gae_lambda`` < 1, the GAE advantage and its TD(lambda) target R_t = A_t + V(s_t)), the
 squared error optionally a Huber loss (``value_loss="huber"``), and the rewards
@@ -49,7 +51,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from navzoo.agents.a3c.model import ActorCritic, depth_target, mover_loss, to_tensor
+from navzoo.agents.a3c.model import ActorCritic, depth_target, mover_columns_loss, mover_loss, to_tensor
 from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages
 from navzoo.callbacks.curriculum import rehearsal_level
 from navzoo.callbacks.milestones import play_episodes
@@ -130,14 +132,15 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     """One n-step rollout and update.
 
     Returns (obs, hidden, finished-episode info or None, steps, reward sum, (policy loss,
-    value loss, mean entropy, mean auxiliary depth loss, mean auxiliary mover loss (each 0
-    without its head))).
+    value loss, mean entropy, mean auxiliary depth loss, mean auxiliary mover loss, mean
+    auxiliary mover-column loss (each 0 without its head))).
     """
     local.load_state_dict(shared.state_dict())
     hidden = hidden.detach()
     log_probs, values, entropies, rewards, vectors = [], [], [], [], []
     depth_errors = []  # per step: mean squared error of the next-depth prediction
     mover_errors = []  # per step: squared error of the next mover states
+    column_errors = []  # per step: squared error of the next mover columns
     mean_penalties = []  # per step: squared pre-tanh activation of the Gaussian mean (mean_reg)
     mean_reg = hp.get("mean_reg", 0.0)
     terminated = truncated = False
@@ -167,6 +170,12 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
                                  f"(QuadDepthAvoid-v0: info_movers={local.mover_prediction})")
             predicted = local.predict_movers(features, action.detach().clamp(-1.0, 1.0))
             mover_errors.append(mover_loss(predicted, info["movers"]))
+        if local.mover_columns:
+            if "mover_columns" not in info:
+                raise ValueError(f"mover_columns={local.mover_columns} needs the env's info['mover_columns'] "
+                                 f"(QuadDepthAvoid-v0: info_mover_columns={local.mover_columns})")
+            predicted = local.predict_mover_columns(features, action.detach().clamp(-1.0, 1.0))
+            column_errors.append(mover_columns_loss(predicted, info["mover_columns"]))
         if terminated or truncated:
             break
     last_value = 0.0
@@ -191,6 +200,9 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     mover_total = torch.stack(mover_errors).sum() if mover_errors else torch.zeros(())
     if mover_errors:
         loss = loss + hp.get("mover_coef", 1.0) * mover_total
+    column_total = torch.stack(column_errors).sum() if column_errors else torch.zeros(())
+    if column_errors:
+        loss = loss + hp.get("mover_columns_coef", 1.0) * column_total
     if mean_penalties:
         loss = loss + mean_reg * torch.stack(mean_penalties).sum()
     local.zero_grad(set_to_none=True)
@@ -205,7 +217,8 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
         shared.update_vector_stats(torch.cat(vectors))
     local.zero_grad(set_to_none=True)
     losses = (float(policy_loss.detach()), float(value_loss.detach()), float(entropy.detach()) / len(rewards),
-              float(depth_loss.detach()) / len(rewards), float(mover_total.detach()) / len(rewards))
+              float(depth_loss.detach()) / len(rewards), float(mover_total.detach()) / len(rewards),
+              float(column_total.detach()) / len(rewards))
     done_info = None
     if terminated or truncated:
         done_info = {"terminated": terminated, "truncated": truncated, **info}
@@ -233,7 +246,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
         set_env_level(env, level)
         obs, _ = env.reset(seed=hp["seed"] * 1000 + rank + 100 * hp.get("session", 0))
         hidden = local.initial_state()
-        ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(5), 0
+        ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(6), 0
         t0 = time.perf_counter()
         parent = mp.parent_process()
         while not stop.is_set():
@@ -260,6 +273,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
                     "policy_loss": losses_sum[0] / updates, "value_loss": losses_sum[1] / updates,
                     "entropy": losses_sum[2] / updates, "depth_loss": losses_sum[3] / updates,
                     "mover_loss": losses_sum[4] / updates,
+                    "mover_columns_loss": losses_sum[5] / updates,
                     "learning_rate": lr, "seconds": time.perf_counter() - t0,
                 }
                 queue.put(("episode", rank, stats))
@@ -267,7 +281,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
                 set_env_level(env, level)
                 obs, _ = env.reset()
                 hidden = local.initial_state()
-                ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(5), 0
+                ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(6), 0
     except Exception:
         queue.put(("error", f"worker {rank}", traceback.format_exc()))
 

@@ -17,7 +17,7 @@ import pybullet as p
 from navzoo.envs.quad.config import QuadConfig
 from navzoo.envs.quad.controller import quat_to_matrix
 
-__all__ = ["DepthCamera", "zbuffer_to_depth", "CAMERA_OFFSET"]
+__all__ = ["DepthCamera", "zbuffer_to_depth", "body_column_fractions", "CAMERA_OFFSET"]
 
 CAMERA_OFFSET = 0.2  # m ahead of the body centre, outside the collision box
 
@@ -32,6 +32,16 @@ def _rotate(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
     """Rodrigues rotation of v about a unit axis."""
     c, s = math.cos(angle), math.sin(angle)
     return v * c + np.cross(axis, v) * s + axis * float(axis @ v) * (1.0 - c)
+
+
+def body_column_fractions(segmentation: np.ndarray, bodies, strip: int) -> np.ndarray:
+    """Per strip of ``strip`` image columns (left first), the fraction of its pixels whose
+    segmentation id is one of ``bodies``: (W / strip,) in [0, 1]."""
+    seg = np.asarray(segmentation)
+    if strip < 1 or seg.ndim != 2 or seg.shape[1] % strip:
+        raise ValueError(f"strip={strip!r} must be >= 1 and divide the image width {seg.shape[-1]}")
+    hit = np.isin(seg, np.asarray(list(bodies), dtype=np.int64))
+    return hit.reshape(seg.shape[0], -1, strip).mean(axis=(0, 2))
 
 
 class DepthCamera:
@@ -58,12 +68,21 @@ class DepthCamera:
 
     def depth(self, eye, forward, up) -> np.ndarray:
         """(size, size) metric depth in [near, max_depth] (m), row 0 at the top."""
+        return self._render(eye, forward, up, segmentation=False)[0]
+
+    def depth_and_segmentation(self, eye, forward, up) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`depth` and the (size, size) int body id seen at each pixel (-1: nothing)."""
+        return self._render(eye, forward, up, segmentation=True)
+
+    def _render(self, eye, forward, up, segmentation: bool):
         view = p.computeViewMatrix(list(eye), list(eye + forward), list(up), physicsClientId=self.client)
-        _, _, _, zbuf, _ = p.getCameraImage(self.size, self.size, view, self.projection,
-                                            renderer=p.ER_TINY_RENDERER, flags=p.ER_NO_SEGMENTATION_MASK,
-                                            physicsClientId=self.client)
+        flags = 0 if segmentation else p.ER_NO_SEGMENTATION_MASK
+        _, _, _, zbuf, seg = p.getCameraImage(self.size, self.size, view, self.projection,
+                                              renderer=p.ER_TINY_RENDERER, flags=flags,
+                                              physicsClientId=self.client)
         zbuf = np.asarray(zbuf, dtype=np.float64).reshape(self.size, self.size)
-        return np.minimum(zbuffer_to_depth(zbuf, self.config.near, self.config.max_depth), self.config.max_depth)
+        depth = np.minimum(zbuffer_to_depth(zbuf, self.config.near, self.config.max_depth), self.config.max_depth)
+        return depth, (np.asarray(seg, dtype=np.int64).reshape(self.size, self.size) if segmentation else None)
 
     def corrupt(self, depth: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Sensor noise: Gaussian depth noise and dropout (dropped pixels read max depth)."""

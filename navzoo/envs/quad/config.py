@@ -40,6 +40,9 @@ class QuadConfig:
     info_movers: int = bounded(0, 0, 8, "training signal only: info['movers'] holds the first k movers along the "
                                "course as (k, 5) rows (in range, x, y, vx, vy; body yaw frame), zero rows "
                                "past the last; the observation is unchanged")
+    info_mover_columns: int = bounded(0, 0, 84, "training signal only: with p > 0, info['mover_columns'] holds, "
+                                      "per strip of p image columns, the fraction of its pixels showing a "
+                                      "mover in the newest (noise-free) depth image; p must divide image_size")
     climb_rate_max: float = bounded(0.5, 0.01, 5.0, "climb-rate command range +- (m/s) with climb_action")
     # flight
     altitude: float = bounded(1.5, 0.3, 10.0, "flight altitude held by the controller (m)")
@@ -101,6 +104,9 @@ class QuadConfig:
             )
         if self.clearance_window > self.image_size:
             raise ValueError(f"clearance_window={self.clearance_window!r} exceeds image_size={self.image_size!r}")
+        if self.info_mover_columns and self.image_size % self.info_mover_columns:
+            raise ValueError(f"info_mover_columns={self.info_mover_columns!r} must divide "
+                             f"image_size={self.image_size!r}")
         if self.near >= self.max_depth:
             raise ValueError(f"near={self.near!r} must be smaller than max_depth={self.max_depth!r}")
 

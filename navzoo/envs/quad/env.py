@@ -12,7 +12,7 @@ from gymnasium import spaces
 
 from navzoo.core.angles import wrap_angle
 from navzoo.core.config import build_config, check_render_mode
-from navzoo.envs.quad.camera import DepthCamera
+from navzoo.envs.quad.camera import DepthCamera, body_column_fractions
 from navzoo.envs.quad.config import QuadConfig
 from navzoo.envs.quad.controller import CascadedController, quat_to_euler, quat_to_matrix
 from navzoo.envs.quad.levels import LEVELS, Course, generate_course, mover_closest_approach, nearest_obstacle
@@ -133,7 +133,11 @@ class QuadDepthAvoidEnv(gym.Env):
     ``"tree"`` / ``"box"`` / ``"wall"`` / ``"mover"``; else ``""``), ``time`` (s), ``level``,
     ``goal_distance`` (m), ``path_length``
     (horizontal, m), ``min_depth`` (d_min of the central window, m), ``position``
-    (world, m), ``reward_terms``.
+    (world, m), ``reward_terms``. Training signals read from the simulator (the observation
+    is unchanged): with ``info_movers=k``, ``movers`` (k, 5); with ``info_mover_columns=p``,
+    ``mover_columns`` (image_size / p,), per strip of p image columns the fraction of its
+    pixels that show a mover in the newest noise-free depth image (pybullet's segmentation
+    buffer), left strip first.
 
     ## Arguments
     ```python
@@ -395,7 +399,11 @@ class QuadDepthAvoidEnv(gym.Env):
         cfg = self.config
         pos, orn, vel, omega = self._state
         eye, forward, up = self.camera.pose(pos, orn, self.np_random)
-        clean = self.camera.depth(eye, forward, up)
+        if cfg.info_mover_columns:
+            clean, seen = self.camera.depth_and_segmentation(eye, forward, up)
+            self._mover_columns = body_column_fractions(seen, self._movers, cfg.info_mover_columns)
+        else:
+            clean = self.camera.depth(eye, forward, up)
         self._last_depth = clean
         lo = (cfg.image_size - cfg.clearance_window) // 2
         d_min = float(clean[lo:lo + cfg.clearance_window, lo:lo + cfg.clearance_window].min())
@@ -434,6 +442,7 @@ class QuadDepthAvoidEnv(gym.Env):
             "position": np.asarray(self._state[0], dtype=np.float64),
             "reward_terms": terms or dict.fromkeys(("clearance", "progress", "goal", "heading", "step", "mover"), 0.0),
             **({"movers": self._mover_info()} if self.config.info_movers else {}),
+            **({"mover_columns": self._mover_columns.copy()} if self.config.info_mover_columns else {}),
         }
 
     # ------------------------------------------------------------------ pickling

@@ -26,6 +26,8 @@ model:
   layer_norm: false       # true: LayerNorm on the conv and state branches before their last ReLU
   mover_prediction: 0     # k > 0: auxiliary head predicting the first k movers' next state (env info['movers'])
   mover_coef: 1.0         # weight of that head's squared error in the loss
+  mover_columns: 0        # p > 0: auxiliary head predicting the movers' share of each p-column strip (env info['mover_columns'])
+  mover_columns_coef: 1.0 # weight of that head's squared error in the loss
   mean_reg: 0.0           # > 0: penalty on the Gaussian mean's pre-tanh activation (SAC's 1e-3), against saturation
   checkpoint_every: 250   # episodes
 curriculum: null          # e.g. {levels: [1, 2, 3, 4], promote: 0.75, demote: null, window: 100}
