@@ -13,10 +13,10 @@ from .zoo_helpers import load_benchmark
 ENV_KWARGS = {"level": 4, "info_movers": 3, "max_steps": 30}
 
 
-def _run_folder(root, mover_prediction: int):
+def _run_folder(root, mover_prediction: int, mover_columns: int = 0):
     """A run folder as ``navzoo train`` writes it, holding an untrained model."""
     agent = GRUA3C({"id": "QuadDepthAvoid-v0", "kwargs": ENV_KWARGS}, n_workers=1, hidden_size=16,
-                   mover_prediction=mover_prediction)
+                   mover_prediction=mover_prediction, mover_columns=mover_columns)
     agent.save(root / "final_model.pt", include_optimizer=False)
     kwargs = "".join(f"    {k}: {v}\n" for k, v in ENV_KWARGS.items())
     (root / "config.yaml").write_text(f"name: probe\nseed: 0\nenv:\n  id: QuadDepthAvoid-v0\n  kwargs:\n{kwargs}"
@@ -54,3 +54,34 @@ def test_probe_of_a_run_folder(tmp_path):
         probe.probe(_run_folder(tmp_path / "plain", mover_prediction=0), 1, progress=False)
     with pytest.raises(SystemExit, match="episodes"):
         probe.main(["--runs", str(run), "--episodes", "0"])
+
+
+def test_column_errors_by_hand():
+    probe = load_benchmark("quad_mover_probe")
+    target = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.5]])  # no mover in view at the first step
+    predicted = np.array([[0.5, 0.0], [0.5, 0.0], [0.5, 0.0]])
+    e = probe.column_errors({"columns_predicted": predicted, "columns_target": target})
+    assert e["in_view_steps"] == 2
+    # all: (0.25 + 0.25 + (0.25 + 0.25)) / 3; constant: var(0, 1, 0) + var(0, 0, 0.5)
+    assert e["all"] == pytest.approx((1.0 / 3, 2 / 9 + 1 / 18))
+    # in view: (0.25 + 0.5) / 2; constant: var(1, 0) + var(0, 0.5)
+    assert e["in_view"] == pytest.approx((0.375, 0.25 + 0.0625))
+    with pytest.raises(ValueError, match="no mover was in view"):
+        probe.column_errors({"columns_predicted": predicted[:1], "columns_target": target[:1]})
+
+
+def test_probe_of_a_mover_columns_model(tmp_path):
+    probe = load_benchmark("quad_mover_probe")
+    run = _run_folder(tmp_path / "columns", mover_prediction=0, mover_columns=6)  # trained without the targets
+    out = tmp_path / "probe.md"
+    assert probe.main(["--runs", str(run), "--episodes", "2", "--out", str(out)]) == 0
+    rows = [line for line in out.read_text().splitlines() if line.startswith(f"| {run}")]
+    assert len(rows) == 1  # only in the mover-column table: the model has no mover_prediction head
+    cells = [c.strip() for c in rows[0].strip("|").split("|")]
+    pairs = probe.probe(run, 2, progress=False)
+    assert len(pairs["target"]) == 0 and pairs["columns_target"].shape == (pairs["steps"], 14)
+    assert pairs["columns_predicted"].shape == (pairs["steps"], 14)
+    e = probe.column_errors(pairs)
+    assert cells[1:] == [str(pairs["steps"]), str(e["in_view_steps"]), f"{e['all'][0]:.3f} / {e['all'][1]:.3f}",
+                         f"{e['in_view'][0]:.3f} / {e['in_view'][1]:.3f}"]
+    assert e["in_view"][0] > e["in_view"][1]  # an untrained head (sigmoid ~0.5) is worse than the constant
