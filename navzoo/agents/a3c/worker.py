@@ -128,6 +128,13 @@ def value_loss_sum(values: torch.Tensor, returns: torch.Tensor, kind: str) -> to
     raise ValueError(f"value_loss={kind!r} must be one of {list(VALUE_LOSSES)}")
 
 
+def _info_target(info: dict, key: str, head: str, value: int):
+    """``info[key]``, the target of the auxiliary head ``head=value`` (QuadDepthAvoid-v0: ``info_<key>``)."""
+    if key not in info:
+        raise ValueError(f"{head}={value} needs the env's info['{key}'] (QuadDepthAvoid-v0: info_{key}={value})")
+    return info[key]
+
+
 def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hidden, hp: dict):
     """One n-step rollout and update.
 
@@ -160,22 +167,16 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
         obs, reward, terminated, truncated, info = env.step(scale_action(env.action_space, action[0]))
         rewards.append(float(reward))
         image, vector = to_tensor(local.layout, obs, batched=False)  # the next step's input (and target)
+        taken = action.detach().clamp(-1.0, 1.0)
         if local.depth_prediction:
             target = depth_target(image, local.depth_prediction)
-            predicted = local.predict_next_depth(features, action.detach().clamp(-1.0, 1.0))
-            depth_errors.append((predicted - target).pow(2).mean())
+            depth_errors.append((local.predict_next_depth(features, taken) - target).pow(2).mean())
         if local.mover_prediction:
-            if "movers" not in info:
-                raise ValueError(f"mover_prediction={local.mover_prediction} needs the env's info['movers'] "
-                                 f"(QuadDepthAvoid-v0: info_movers={local.mover_prediction})")
-            predicted = local.predict_movers(features, action.detach().clamp(-1.0, 1.0))
-            mover_errors.append(mover_loss(predicted, info["movers"]))
+            target = _info_target(info, "movers", "mover_prediction", local.mover_prediction)
+            mover_errors.append(mover_loss(local.predict_movers(features, taken), target))
         if local.mover_columns:
-            if "mover_columns" not in info:
-                raise ValueError(f"mover_columns={local.mover_columns} needs the env's info['mover_columns'] "
-                                 f"(QuadDepthAvoid-v0: info_mover_columns={local.mover_columns})")
-            predicted = local.predict_mover_columns(features, action.detach().clamp(-1.0, 1.0))
-            column_errors.append(mover_columns_loss(predicted, info["mover_columns"]))
+            target = _info_target(info, "mover_columns", "mover_columns", local.mover_columns)
+            column_errors.append(mover_columns_loss(local.predict_mover_columns(features, taken), target))
         if terminated or truncated:
             break
     last_value = 0.0
