@@ -52,18 +52,41 @@ def test_sensing_band_edges_and_contact():
         RiskParams(r_min=2.0, r_max=1.0)
 
 
-def test_risk_features_sorted_padded_and_masked():
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_risk_features_sorted_padded_and_masked(backend):
     pos = np.array([[[3.0, 0.0], [1.05, 0.0], [0.0, 2.0], [0.8, 0.0]]])
     vel = np.zeros((1, 4, 2))
     valid = np.array([[True, True, True, False]])  # the closest one is not tracked
-    feats, cp_max, danger = risk_features(pos, vel, np.full((1, 4), 0.3), valid, 0.2, k=5, params=P)
+    feats, cp_max, danger = risk_features(pos, vel, np.full((1, 4), 0.3), valid, 0.2, k=5, params=P, backend=backend)
     assert feats.shape == (1, 5, 5)
     cps = feats[0, :, 4]
     assert np.all(np.diff(cps[:3]) <= 0) and np.all(feats[0, 3:] == 0)  # sorted, then zero padded
     assert feats[0, 0, 0] == pytest.approx(1.05 / 3.5)  # the nearest tracked obstacle comes first
     assert cp_max[0] == pytest.approx(cps[0]) and not danger[0]  # d = 0.55 m is outside d_s
-    _, _, danger = risk_features(pos, vel, np.full((1, 4), 0.3), np.ones((1, 4), bool), 0.2, k=2, params=P)
+    _, _, danger = risk_features(pos, vel, np.full((1, 4), 0.3), np.ones((1, 4), bool), 0.2, k=2, params=P,
+                                 backend=backend)
     assert danger[0]  # the 0.8 m one (d = 0.3 m) is inside the safety radius
+
+
+def test_numba_risk_features_equal_the_numpy_reference():
+    rng = np.random.default_rng(0)
+    b, m = 32, 12
+    pos = rng.uniform(-3.5, 3.5, (b, m, 2))
+    pos[b // 2 :] = rng.uniform(1.5, 3.5, (b - b // 2, m, 2))  # the other half farther than d_s
+    pos[: b // 2, :3] = rng.uniform(-0.4, 0.4, (b // 2, 3, 2))  # in contact (half the worlds)
+    pos[:, 3:5] = [[3.4, 0.0], [0.0, -3.4]]  # beyond the band: CP 0, ties kept in obstacle order
+    vel = rng.uniform(-2, 2, (b, m, 2))
+    vel[:, 3:5] = 0.0
+    rad, valid = rng.uniform(0.2, 0.35, (b, m)), rng.random((b, m)) > 0.25
+    params = RiskParams(a=0.3, r_min=0.2, r_max=2.0, safety_radius=0.6)
+    for k in (1, 3, m + 2):
+        fast = risk_features(pos, vel, rad, valid, 0.2, k, params)
+        ref = risk_features(pos, vel, rad, valid, 0.2, k, params, backend="numpy")
+        for a, r in zip(fast, ref):
+            np.testing.assert_array_equal(a, r)
+    assert fast[2].any() and not fast[2].all()
+    with pytest.raises(ValueError, match="backend='gpu'"):
+        risk_features(pos, vel, rad, valid, 0.2, 3, params, backend="gpu")
 
 
 def test_box_iou_hand_computed():

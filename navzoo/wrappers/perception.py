@@ -58,7 +58,7 @@ class BatchPerception:
         if mode == "laser":
             self.trackers = [LaserObstacleTracker(engine.offsets, cfg.laser_range, cfg.dt, **tracker_kwargs)
                              for _ in range(engine.num_worlds)]
-        self._cos, self._sin = np.cos(engine.offsets), np.sin(engine.offsets)
+        self._beam_dirs = np.stack([np.cos(engine.offsets), np.sin(engine.offsets)], -1)[None]  # (1, n, 2)
         self.latest: ObstacleView | None = None
 
     def reset(self, worlds=None) -> None:
@@ -70,8 +70,9 @@ class BatchPerception:
     def update(self, worlds=None) -> ObstacleView:
         """Perceive the engine's current state; laser trackers step only for ``worlds`` (default all)."""
         e, cfg = self.engine, self.engine.cfg
-        speed = np.stack([e.v * np.cos(e.robot_theta), e.v * np.sin(e.robot_theta)], -1)  # (B, 2) odometry
-        pts = e.ranges[:, :, None] * np.stack([self._cos, self._sin], -1)[None]
+        speed = np.empty((e.num_worlds, 2))  # (B, 2) odometry
+        speed[:, 0], speed[:, 1] = e.v * np.cos(e.robot_theta), e.v * np.sin(e.robot_theta)
+        pts = e.ranges[:, :, None] * self._beam_dirs
         if self.mode == "oracle":
             poses = np.concatenate([e.robot_pos, e.robot_theta[:, None]], -1)
             rel_p, rel_v = relative_states(e.obstacle_pos, e.obstacle_vel, poses, speed)

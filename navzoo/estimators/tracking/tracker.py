@@ -44,7 +44,10 @@ def to_world(points, pose) -> np.ndarray:
     """Sensor/robot-frame points (N, 2) to the world frame for a pose (x, y, theta)."""
     c, s = np.cos(pose[2]), np.sin(pose[2])
     pts = np.asarray(points, dtype=np.float64)
-    return np.stack([pose[0] + c * pts[:, 0] - s * pts[:, 1], pose[1] + s * pts[:, 0] + c * pts[:, 1]], -1)
+    out = np.empty((len(pts), 2))
+    out[:, 0] = pose[0] + c * pts[:, 0] - s * pts[:, 1]
+    out[:, 1] = pose[1] + s * pts[:, 0] + c * pts[:, 1]
+    return out
 
 
 def relative_states(positions, velocities, pose, robot_velocity) -> tuple[np.ndarray, np.ndarray]:
@@ -55,13 +58,13 @@ def relative_states(positions, velocities, pose, robot_velocity) -> tuple[np.nda
     """
     pose = np.asarray(pose, dtype=np.float64)
     c, s = np.cos(pose[..., 2])[..., None], np.sin(pose[..., 2])[..., None]
-    d = np.asarray(positions, dtype=np.float64) - pose[..., None, :2]
-    u = np.asarray(velocities, dtype=np.float64) - np.asarray(robot_velocity, dtype=np.float64)[..., None, :]
-
-    def to_robot(w):  # rotate world-frame vectors by -theta
-        return np.stack([c * w[..., 0] + s * w[..., 1], -s * w[..., 0] + c * w[..., 1]], -1)
-
-    return to_robot(d), to_robot(u)
+    robot_velocity = np.asarray(robot_velocity, dtype=np.float64)
+    w = np.stack([np.asarray(positions, dtype=np.float64) - pose[..., None, :2],
+                  np.asarray(velocities, dtype=np.float64) - robot_velocity[..., None, :]])
+    out = np.empty(w.shape)  # both rotated by -theta in one pass: (2, ..., N, 2)
+    out[..., 0] = c * w[..., 0] + s * w[..., 1]
+    out[..., 1] = -s * w[..., 0] + c * w[..., 1]
+    return out[0], out[1]
 
 
 class MultiObstacleTracker:
@@ -115,22 +118,20 @@ class MultiObstacleTracker:
             K = P[:, :, :2] @ np.linalg.inv(S)  # (M, 4, 2)
             innov = z[matched_d] - self.x[matched_t, :2]
             self.x[matched_t] += (K @ innov[..., None])[..., 0]
-            self.P[matched_t] = P - K @ P[:, :2, :]
-            self.P[matched_t] = 0.5 * (self.P[matched_t] + np.swapaxes(self.P[matched_t], 1, 2))
+            P = P - K @ P[:, :2, :]
+            self.P[matched_t] = 0.5 * (P + np.swapaxes(P, 1, 2))
             self.radius[matched_t] = 0.7 * self.radius[matched_t] + 0.3 * r[matched_d]
-        seen = np.zeros(len(self.x), dtype=bool)
-        seen[matched_t] = True
-        self.hits = np.where(seen, self.hits + 1, self.hits)
-        self.misses = np.where(seen, 0, self.misses + 1)
+        self.hits[matched_t] += 1  # matched_t holds each track at most once
+        self.misses += 1
+        self.misses[matched_t] = 0
         # death
         alive = self.misses <= self.max_misses
-        self.x, self.P, self.ids = self.x[alive], self.P[alive], self.ids[alive]
-        self.hits, self.misses, self.radius = self.hits[alive], self.misses[alive], self.radius[alive]
+        if not alive.all():
+            self.x, self.P, self.ids = self.x[alive], self.P[alive], self.ids[alive]
+            self.hits, self.misses, self.radius = self.hits[alive], self.misses[alive], self.radius[alive]
         # birth
-        unmatched = np.ones(len(z), dtype=bool)
-        unmatched[matched_d] = False
-        new = np.flatnonzero(unmatched)
-        if len(new):
+        if len(matched_d) < len(z):
+            new = np.setdiff1d(np.arange(len(z)), matched_d, assume_unique=True)
             k = len(new)
             self.x = np.concatenate([self.x, np.concatenate([z[new], np.zeros((k, 2))], 1)])
             self.P = np.concatenate([self.P, np.broadcast_to(self.P0, (k, 4, 4))])
@@ -143,5 +144,6 @@ class MultiObstacleTracker:
 
     def confirmed(self) -> TrackSet:
         """Tracks updated at least ``confirm_hits`` times (coasting ones included)."""
-        ok = self.hits >= self.confirm_hits
-        return TrackSet(self.ids[ok].copy(), self.x[ok, :2].copy(), self.x[ok, 2:].copy(), self.radius[ok].copy())
+        ok = self.hits >= self.confirm_hits  # boolean indexing copies
+        x = self.x[ok]
+        return TrackSet(self.ids[ok], x[:, :2], x[:, 2:], self.radius[ok])
