@@ -112,12 +112,15 @@ class MultiObstacleTracker:
             ok = cost[rows, cols] <= self.gate
             matched_t, matched_d = rows[ok], cols[ok]
         # update matched tracks together
-        if len(matched_t):
+        any_matched = len(matched_t) > 0
+        if len(matched_t) == len(self.x):  # every track matched (rows come sorted): no gathers
+            matched_t = slice(None)
+        if any_matched:
             P = self.P[matched_t]
             S = P[:, :2, :2] + self.R
             K = P[:, :, :2] @ np.linalg.inv(S)  # (M, 4, 2)
-            innov = z[matched_d] - self.x[matched_t, :2]
-            self.x[matched_t] += (K @ innov[..., None])[..., 0]
+            x = self.x[matched_t]
+            self.x[matched_t] = x + (K @ (z[matched_d] - x[:, :2])[..., None])[..., 0]
             P = P - K @ P[:, :2, :]
             self.P[matched_t] = 0.5 * (P + np.swapaxes(P, 1, 2))
             self.radius[matched_t] = 0.7 * self.radius[matched_t] + 0.3 * r[matched_d]
