@@ -1,0 +1,99 @@
+"""How hard each QuadDepthAvoid-v0 level is for each agent, beyond the success rate.
+
+    python benchmarks/quad_level_difficulty.py      # reads benchmarks/results/quad_levels/*.json
+
+A success rate cannot rank two levels that an agent always flies (the depth-reactive
+controller scores 1.00 on levels 1 and 2). The per-episode records that ``navzoo evaluate
+--suite quad_levels`` already writes can: for every agent and level, from the same
+episodes as the success rate,
+
+* the mean over episodes of the episode's smallest depth in the central 40 x 40 window
+  (``min_depth``, m: the clearance the reward's Eq. 3 term measures);
+* the share of episodes that came within 1 m of an obstacle (that depth below 1 m);
+* the mean ground speed of the successful flights (path length / flight time, m/s):
+  slower means more braking and turning to get through.
+
+Nothing is flown here; the table goes to ``benchmarks/results/quad_level_difficulty.md``
+(or ``--out``), which ``navzoo leaderboard`` includes as it is.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from navzoo.zoo.leaderboard import TABLE_MARK
+
+ROOT = Path(__file__).resolve().parents[1]
+NEAR = 1.0  # m, a close approach
+
+
+def level_measures(records: list[dict]) -> dict:
+    """Success rate, mean minimum depth, close-approach share and successful-flight speed of one cell."""
+    if not records:
+        raise ValueError("a cell without episodes has no measures")
+    depth = np.array([r["min_depth"] for r in records if r.get("min_depth") is not None], dtype=float)
+    flown = [r for r in records if r["outcome"] == "success" and r["time"] > 0]
+    return {
+        "episodes": len(records),
+        "success": float(np.mean([r["outcome"] == "success" for r in records])),
+        "min_depth": float(depth.mean()) if len(depth) else None,
+        "near": float((depth < NEAR).mean()) if len(depth) else None,
+        "speed": float(np.mean([r["path_length"] / r["time"] for r in flown])) if flown else None,
+    }
+
+
+def load(results_dir: Path) -> dict[str, dict[str, dict]]:
+    """{agent: {cell: measures}} from the quad_levels result files (one file per agent and seed, pooled)."""
+    folder = results_dir / "quad_levels"
+    files = sorted(folder.glob("*.json"))
+    if not files:
+        raise ValueError(f"no result files under {folder}; run navzoo evaluate --suite quad_levels")
+    pooled: dict[str, dict[str, list]] = {}
+    for path in files:
+        result = json.loads(path.read_text())
+        for cell, summary in result["cells"].items():
+            pooled.setdefault(result["experiment"], {}).setdefault(cell, []).extend(summary["raw"])
+    return {agent: {cell: level_measures(raw) for cell, raw in sorted(cells.items())}
+            for agent, cells in sorted(pooled.items())}
+
+
+def _fmt(value, pattern: str) -> str:
+    return "-" if value is None else pattern.format(value)
+
+
+def markdown(measures: dict[str, dict[str, dict]]) -> str:
+    cells = sorted({c for by_cell in measures.values() for c in by_cell})
+    lines = [TABLE_MARK, "## quad_levels: difficulty measures", "",
+             "From the quad_levels episodes above (`python benchmarks/quad_level_difficulty.py`): per level, success / "
+             f"mean smallest central-window depth (m) / share of episodes within {NEAR:g} m of an obstacle / mean "
+             "ground speed of the successful flights (m/s).", "",
+             "| agent | " + " | ".join(cells) + " |", "|---|" + "---|" * len(cells)]
+    for agent, by_cell in measures.items():
+        row = []
+        for c in cells:
+            m = by_cell.get(c)
+            row.append("-" if m is None else " / ".join([f"{m['success']:.2f}", _fmt(m["min_depth"], "{:.2f}"),
+                                                         _fmt(m["near"], "{:.2f}"), _fmt(m["speed"], "{:.2f}")]))
+        lines.append(f"| {agent} | " + " | ".join(row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--results", type=Path, default=ROOT / "benchmarks" / "results")
+    p.add_argument("--out", type=Path, default=None, help="default: <results>/quad_level_difficulty.md")
+    args = p.parse_args(argv)
+    text = markdown(load(args.results))
+    out = args.out or args.results / "quad_level_difficulty.md"
+    out.write_text(text)
+    print(text)
+    print(f"written to {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

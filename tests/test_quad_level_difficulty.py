@@ -1,0 +1,52 @@
+"""benchmarks/quad_level_difficulty.py: per-level measures from quad_levels episode records."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from .zoo_helpers import load_benchmark
+
+
+def record(outcome, min_depth, path_length=0.0, time=1.0):
+    return {"outcome": outcome, "min_depth": min_depth, "path_length": path_length, "time": time}
+
+
+def write_result(root, experiment, seed, cells):
+    folder = root / "quad_levels"
+    folder.mkdir(parents=True, exist_ok=True)
+    body = {"experiment": experiment, "seed": seed, "cells": {c: {"raw": raw} for c, raw in cells.items()}}
+    (folder / f"{experiment}__seed{seed}.json").write_text(json.dumps(body))
+
+
+def test_measures_by_hand():
+    qd = load_benchmark("quad_level_difficulty")
+    m = qd.level_measures([record("success", 1.5, 12.0, 10.0), record("success", 0.8, 6.0, 4.0),
+                           record("collision", 0.2, 1.0, 1.0), record("timeout", None)])
+    assert m["episodes"] == 4 and m["success"] == pytest.approx(0.5)
+    assert m["min_depth"] == pytest.approx((1.5 + 0.8 + 0.2) / 3)  # episodes without a depth are skipped
+    assert m["near"] == pytest.approx(2 / 3)  # 0.8 and 0.2 m are closer than 1 m
+    assert m["speed"] == pytest.approx((1.2 + 1.5) / 2)  # successful flights only
+    none = qd.level_measures([record("collision", None)])
+    assert none["success"] == 0.0 and none["min_depth"] is None and none["speed"] is None
+    with pytest.raises(ValueError, match="without episodes"):
+        qd.level_measures([])
+
+
+def test_table_pools_seeds_and_ranks_levels(tmp_path):
+    qd = load_benchmark("quad_level_difficulty")
+    write_result(tmp_path, "ctrl", 0, {"level_1": [record("success", 2.0, 8.0, 4.0)],
+                                       "level_2": [record("success", 0.9, 8.0, 8.0)]})
+    write_result(tmp_path, "ctrl", 1, {"level_1": [record("success", 1.0, 8.0, 8.0)],
+                                       "level_2": [record("collision", 0.3)]})
+    out = tmp_path / "d.md"
+    assert qd.main(["--results", str(tmp_path), "--out", str(out)]) == 0
+    text = out.read_text()
+    assert text.startswith("<!-- leaderboard -->")  # the leaderboard includes it as it is
+    row = [line for line in text.splitlines() if line.startswith("| ctrl |")][0]
+    level_1, level_2 = (c.strip() for c in row.strip("|").split("|")[1:])
+    assert level_1 == "1.00 / 1.50 / 0.00 / 1.50"  # both seeds pooled
+    assert level_2 == "0.50 / 0.60 / 1.00 / 1.00"
+    with pytest.raises(ValueError, match="no result files"):
+        qd.main(["--results", str(tmp_path / "empty")])
