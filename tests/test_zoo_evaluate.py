@@ -8,7 +8,7 @@ import pytest
 
 from navzoo.zoo.episodes import cell_metrics
 from navzoo.zoo.evaluate import evaluate, spec_from_run
-from navzoo.zoo.suites import EVAL_SEED_BASE, get_suite
+from navzoo.zoo.suites import EVAL_SEED_BASE, NAV_TEST_WORLD, get_suite
 
 from .zoo_helpers import navzoo, tiny
 
@@ -22,6 +22,21 @@ def test_nav_paper_suite_matches_the_paper():
     assert len(set(seeds)) == 800 and min(seeds) >= EVAL_SEED_BASE  # disjoint from training seeds
     with pytest.raises(ValueError, match="available suites: nav_paper"):
         get_suite("nav_papr")
+
+
+def test_cells_pin_the_test_world_over_training_randomisation(tmp_path):
+    from navzoo.envs.nav2d.config import NavConfig
+
+    defaults = NavConfig()
+    assert {k: getattr(defaults, k) for k in NAV_TEST_WORLD} == NAV_TEST_WORLD  # the env's own defaults
+    trained_on = {"num_obstacles": 8, "obstacle_speed": 0.9, "obstacle_speed_jitter": 0.667,
+                  "obstacle_motion": "random_waypoint", "num_sectors": 36}
+    result, path = evaluate("nav_paper_small", {"kind": "go_to_goal"}, "g", env_kwargs=trained_on, episodes=1,
+                            workers=0, out_dir=tmp_path, progress=False)
+    cells = json.loads(path.read_text())["cell_env_kwargs"]
+    assert cells["high_n4"] == {**trained_on, "num_obstacles": 4, "obstacle_speed": 1.5, **NAV_TEST_WORLD}
+    assert all(c["obstacle_speed_jitter"] == 0.0 and c["obstacle_motion"] == "linear" for c in cells.values())
+    assert result["env_kwargs"] == trained_on  # the training keywords are kept on record
 
 
 def test_cell_metrics_on_hand_made_records():

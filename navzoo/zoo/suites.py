@@ -9,6 +9,11 @@ evaluation during training uses 5,000,000 and up), so no agent is tuned on them.
 0.3 m/s ("low") and 1.5 m/s ("high"), 100 episodes each. ``nav_paper_small`` is the same
 grid with 10 episodes per cell (for ``make demo`` and quick checks).
 
+A cell's keywords are laid over the training run's env keywords (which carry what the
+policy needs to read its observation), so a cell pins every world key a training config may
+randomise: the nav cells fix ``obstacle_speed_jitter`` to 0 and ``obstacle_motion`` to
+``linear``, so that an agent trained on jittered speeds meets the same test worlds as DWA.
+
 ``quad_levels``: QuadDepthAvoid-v0 at each curriculum level 1-4 (cells ``level_<k>``),
 100 episodes each; ``quad_levels_small`` has 10.
 """
@@ -19,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Cell", "Suite", "SUITES", "get_suite", "EVAL_SEED_BASE"]
+__all__ = ["Cell", "Suite", "SUITES", "get_suite", "EVAL_SEED_BASE", "NAV_TEST_WORLD"]
 
 EVAL_SEED_BASE = 1_000_000
 
@@ -50,11 +55,15 @@ class Suite:
         return (self.seed_base + 10_000 * cell_index + np.arange(n)).tolist()
 
 
+# world keys every nav test cell pins (their env defaults): training-time randomisation must not leak into a test
+NAV_TEST_WORLD = {"obstacle_speed_jitter": 0.0, "obstacle_motion": "linear"}
+
+
 def _nav_cells() -> tuple:
     cells = []
     for speed, label in ((0.3, "low"), (1.5, "high")):
         for n in (4, 6, 8, 14):
-            cells.append(Cell(f"{label}_n{n}", {"num_obstacles": n, "obstacle_speed": speed}))
+            cells.append(Cell(f"{label}_n{n}", {"num_obstacles": n, "obstacle_speed": speed, **NAV_TEST_WORLD}))
     return tuple(cells)
 
 
