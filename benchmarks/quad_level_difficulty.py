@@ -8,10 +8,14 @@ controller scores 1.00 on levels 1 and 2). The per-episode records that ``navzoo
 episodes as the success rate,
 
 * the mean over episodes of the episode's smallest depth in the central 40 x 40 window
-  (``min_depth``, m: the clearance the reward's Eq. 3 term measures);
-* the share of episodes that came within 1 m of an obstacle (that depth below 1 m);
+  (``min_depth``, m: the clearance the reward's Eq. 3 term measures; obstacles outside
+  that window do not count);
+* the share of episodes whose smallest central-window depth fell below 1 m;
 * the mean ground speed of the successful flights (path length / flight time, m/s):
   slower means more braking and turning to get through.
+
+The first two come with 95 % bootstrap intervals over episodes (seeded, so the table is
+reproducible).
 
 Nothing is flown here; the table goes to ``benchmarks/results/quad_level_difficulty.md``
 (or ``--out``), which ``navzoo leaderboard`` includes as it is.
@@ -31,8 +35,20 @@ ROOT = Path(__file__).resolve().parents[1]
 NEAR = 1.0  # m, a close approach
 
 
+def bootstrap_mean(values, reps: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """Mean of ``values`` with a 95 % percentile-bootstrap interval (resampling the values)."""
+    values = np.asarray(values, dtype=float)
+    if values.size == 0:
+        raise ValueError("no values to average")
+    means = np.random.default_rng(seed).choice(values, size=(reps, values.size)).mean(1)
+    return float(values.mean()), float(np.quantile(means, 0.025)), float(np.quantile(means, 0.975))
+
+
 def level_measures(records: list[dict]) -> dict:
-    """Success rate, mean minimum depth, close-approach share and successful-flight speed of one cell."""
+    """Success rate, mean minimum depth, close-approach share and successful-flight speed of one cell.
+
+    ``min_depth`` and ``near`` are (mean, low, high) with a 95 % bootstrap interval, or None.
+    """
     if not records:
         raise ValueError("a cell without episodes has no measures")
     depth = np.array([r["min_depth"] for r in records if r.get("min_depth") is not None], dtype=float)
@@ -40,8 +56,8 @@ def level_measures(records: list[dict]) -> dict:
     return {
         "episodes": len(records),
         "success": float(np.mean([r["outcome"] == "success" for r in records])),
-        "min_depth": float(depth.mean()) if len(depth) else None,
-        "near": float((depth < NEAR).mean()) if len(depth) else None,
+        "min_depth": bootstrap_mean(depth) if len(depth) else None,
+        "near": bootstrap_mean(depth < NEAR) if len(depth) else None,
         "speed": float(np.mean([r["path_length"] / r["time"] for r in flown])) if flown else None,
     }
 
@@ -61,24 +77,30 @@ def load(results_dir: Path) -> dict[str, dict[str, dict]]:
             for agent, cells in sorted(pooled.items())}
 
 
-def _fmt(value, pattern: str) -> str:
-    return "-" if value is None else pattern.format(value)
+def _fmt(value) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, tuple):
+        return f"{value[0]:.2f} [{value[1]:.2f}, {value[2]:.2f}]"
+    return f"{value:.2f}"
+
+
+MEASURES = (("success", "success rate"), ("min_depth", "smallest central-window depth (m)"),
+            ("near", f"episodes with that depth below {NEAR:g} m"), ("speed", "ground speed of the successes (m/s)"))
 
 
 def markdown(measures: dict[str, dict[str, dict]]) -> str:
     cells = sorted({c for by_cell in measures.values() for c in by_cell})
     lines = [TABLE_MARK, "## quad_levels: difficulty measures", "",
-             "From the quad_levels episodes above (`python benchmarks/quad_level_difficulty.py`): per level, success / "
-             f"mean smallest central-window depth (m) / share of episodes within {NEAR:g} m of an obstacle / mean "
-             "ground speed of the successful flights (m/s).", "",
-             "| agent | " + " | ".join(cells) + " |", "|---|" + "---|" * len(cells)]
+             "From the quad_levels episodes (`python benchmarks/quad_level_difficulty.py`): per level the success "
+             "rate, the mean over episodes of the smallest depth in the central 40 x 40 window, the share of "
+             f"episodes where it fell below {NEAR:g} m (both with 95 % bootstrap intervals over episodes) and the "
+             "mean ground speed of the successful flights.", "",
+             "| agent | measure | " + " | ".join(cells) + " |", "|---|---|" + "---|" * len(cells)]
     for agent, by_cell in measures.items():
-        row = []
-        for c in cells:
-            m = by_cell.get(c)
-            row.append("-" if m is None else " / ".join([f"{m['success']:.2f}", _fmt(m["min_depth"], "{:.2f}"),
-                                                         _fmt(m["near"], "{:.2f}"), _fmt(m["speed"], "{:.2f}")]))
-        lines.append(f"| {agent} | " + " | ".join(row) + " |")
+        for key, label in MEASURES:
+            row = [_fmt(by_cell[c][key]) if c in by_cell else "-" for c in cells]
+            lines.append(f"| {agent} | {label} | " + " | ".join(row) + " |")
     return "\n".join(lines) + "\n"
 
 

@@ -248,14 +248,33 @@ def test_level_api():
     env.unwrapped.set_level(4)
     _, info = env.reset(seed=1)
     assert info["level"] == 4 and len(env.unwrapped.course.movers) == LEVELS[4].movers
+    assert env.unwrapped.config.level == 4  # the config shows the effective level
     _, info = env.reset(seed=2, options={"level": 2})
-    assert info["level"] == 2
+    assert info["level"] == 2 and env.unwrapped.config.level == 2
     *_, info = env.step(env.action_space.sample())
     assert info["level"] == 2
     with pytest.raises(ValueError, match="level"):
         env.unwrapped.set_level(5)
+    with pytest.raises(ValueError, match="level=True"):
+        env.unwrapped.set_level(True)
     with pytest.raises(ValueError, match="unknown reset option"):
         env.reset(options={"levle": 2})
+
+
+def test_movers_are_optional_and_the_rest_of_the_course_stays():
+    with_movers = gym.make("QuadDepthAvoid-v0", level=4)
+    without = gym.make("QuadDepthAvoid-v0", level=4, movers=False)
+    a, b = with_movers.unwrapped, without.unwrapped
+    for seed in (0, 1):
+        with_movers.reset(seed=seed)
+        without.reset(seed=seed)
+        assert len(a.course.movers) == LEVELS[4].movers and len(b.course.movers) == 0
+        np.testing.assert_array_equal(a.course.trees, b.course.trees)
+        np.testing.assert_array_equal(a.course.boxes, b.course.boxes)
+        assert a._yaw0 == b._yaw0  # the same start
+    for _ in range(30):
+        *_, info = without.step(np.array([1.0, 0.0], np.float32))
+        assert info["hit"] != "mover"
 
 
 @pytest.mark.parametrize("kwargs, key", [
@@ -263,10 +282,23 @@ def test_level_api():
     ({"controller_rate": 7.0}, "controller_rate"), ({"control_period": 0.011}, "control_period"),
     ({"depth_dtype": "int16"}, "depth_dtype"), ({"speed_range": (0.3, 0.1)}, "speed_range"),
     ({"clearance_window": 100}, "clearance_window"), ({"fov": float("nan")}, "fov"), ({"levle": 1}, "levle"),
+    ({"altitude": 5.0}, "altitude"),  # above the controller's band: out of bounds at the first step
+    ({"flip_tilt": 0.2}, "flip_tilt"),  # below max_tilt: every commanded tilt a flip
+    ({"goal_radius": 9.0}, "goal_radius"),  # level 1's goal is 8 m away: success at the first step
+    ({"near": 20.0}, "near"), ({"movers": "no"}, "movers"),
 ])
 def test_bad_config_names_the_key(kwargs, key):
     with pytest.raises(ValueError, match=key):
         gym.make("QuadDepthAvoid-v0", **kwargs)
+
+
+def test_every_config_key_rejects_a_wrong_type_by_name():
+    import dataclasses
+
+    for f in dataclasses.fields(QuadConfig):
+        wrong = 3 if isinstance(f.default, str) else "x"
+        with pytest.raises(ValueError, match=f"^{f.name}="):
+            QuadConfig(**{f.name: wrong})
 
 
 def test_bad_actions_raise():

@@ -17,7 +17,10 @@ from dataclasses import dataclass
 from navzoo.core.config import bounded, check_ordered, choice, flag, validate_fields
 from navzoo.envs.quad.levels import LEVEL_SETS
 
-__all__ = ["QuadConfig"]
+__all__ = ["QuadConfig", "CEILING", "FLOOR"]
+
+CEILING = 4.5  # m; above it the episode ends out of bounds
+FLOOR = 0.1  # m; below it likewise
 
 
 @dataclass(frozen=True)
@@ -25,9 +28,12 @@ class QuadConfig:
     """Effective configuration of one QuadDepthAvoid world (``env.unwrapped.config``)."""
 
     # curriculum
-    level: int = bounded(1, 1, 4, "curriculum level the episodes start in (1 easiest, 4 hardest)")
+    level: int = bounded(1, 1, 4, "curriculum level of the episodes (1 easiest, 4 hardest); set_level(k) and "
+                         "reset(options={'level': k}) change it for the next episodes")
     levels: str = choice("standard", tuple(LEVEL_SETS), "curriculum the level numbers refer to: "
                          "'early_movers' adds movers to levels 2-3 (ours); level 4 is the same in both")
+    movers: bool = flag(True, "moving obstacles where the level has them (level 4; levels 2-3 of "
+                        "'early_movers'); False flies the same courses with the movers removed")
     max_steps: int = bounded(200, 1, 100_000, "step budget; the env truncates with info['timeout'] (paper: 200)")
     # action
     speed_range: tuple = bounded((0.05, 0.25), 0.0, 10.0, "forward speed command range in paper units")
@@ -45,7 +51,8 @@ class QuadConfig:
                                       "mover in the newest (noise-free) depth image; p must divide image_size")
     climb_rate_max: float = bounded(0.5, 0.01, 5.0, "climb-rate command range +- (m/s) with climb_action")
     # flight
-    altitude: float = bounded(1.5, 0.3, 10.0, "flight altitude held by the controller (m)")
+    altitude: float = bounded(1.5, 0.3, 4.0, "flight altitude held by the controller (m), within its altitude "
+                              f"band; episodes end out of bounds below {FLOOR} m and above {CEILING} m")
     control_period: float = bounded(0.1, 1.0 / 240.0, 1.0, "time between actions (s); physics runs at 240 Hz")
     controller_rate: float = bounded(120.0, 10.0, 240.0, "rate of the cascaded controller (Hz); divides 240")
     mass: float = bounded(1.0, 0.05, 20.0, "vehicle mass (kg)")
@@ -96,19 +103,28 @@ class QuadConfig:
             raise ValueError(f"controller_rate={self.controller_rate!r} must divide 240 Hz (e.g. 240, 120, 80, 60)")
         steps = self.control_period * 240.0
         if abs(steps - round(steps)) > 1e-6:
-            raise ValueError(f"control_period={self.control_period!r} must be a multiple of 1/240 s")
+            raise ValueError(f"control_period={self.control_period!r} must be a multiple of 1/240 s "
+                             "in [1/240, 1] s (e.g. 0.05, 0.1)")
         if round(steps) % round(ticks):
             raise ValueError(
                 f"control_period={self.control_period!r} must be a whole number of controller periods "
-                f"(controller_rate={self.controller_rate!r})"
+                f"(1/controller_rate = 1/{self.controller_rate!r} s)"
             )
         if self.clearance_window > self.image_size:
-            raise ValueError(f"clearance_window={self.clearance_window!r} exceeds image_size={self.image_size!r}")
+            raise ValueError(f"clearance_window={self.clearance_window!r} must lie in [1, image_size="
+                             f"{self.image_size!r}]")
         if self.info_mover_columns and self.image_size % self.info_mover_columns:
             raise ValueError(f"info_mover_columns={self.info_mover_columns!r} must divide "
                              f"image_size={self.image_size!r}")
         if self.near >= self.max_depth:
-            raise ValueError(f"near={self.near!r} must be smaller than max_depth={self.max_depth!r}")
+            raise ValueError(f"near={self.near!r} must lie in [0.001, max_depth={self.max_depth!r})")
+        if self.flip_tilt <= self.max_tilt:
+            raise ValueError(f"flip_tilt={self.flip_tilt!r} must exceed max_tilt={self.max_tilt!r} (rad), or "
+                             "every commanded tilt would count as a flip")
+        shortest = min(lv.goal_distance for lv in LEVEL_SETS[self.levels].values())
+        if self.goal_radius >= shortest:
+            raise ValueError(f"goal_radius={self.goal_radius!r} must be below the shortest goal distance "
+                             f"({shortest} m at level 1), or an episode could succeed at its first step")
 
     @property
     def physics_steps(self) -> int:

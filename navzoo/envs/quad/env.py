@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -13,7 +14,7 @@ from gymnasium import spaces
 from navzoo.core.angles import wrap_angle
 from navzoo.core.config import build_config, check_render_mode
 from navzoo.envs.quad.camera import DepthCamera, body_column_fractions
-from navzoo.envs.quad.config import QuadConfig
+from navzoo.envs.quad.config import CEILING, FLOOR, QuadConfig
 from navzoo.envs.quad.controller import CascadedController, quat_to_euler, quat_to_matrix
 from navzoo.envs.quad.levels import LEVELS, Course, generate_course, mover_closest_approach, nearest_obstacle
 from navzoo.envs.quad.reward import reward_terms
@@ -29,8 +30,6 @@ ACCEL_SCALE = 20.0  # m/s^2
 DISTANCE_SCALE = 25.0  # m
 MOVER_RANGE = 10.0  # m; observed mover positions are divided by it (the depth range)
 MOVER_SPEED_SCALE = 1.0  # m/s
-CEILING = 4.5  # m; above it the episode ends out of bounds
-FLOOR = 0.1  # m
 BOUNDS_MARGIN = 1.0  # m beyond the corridor edges
 
 
@@ -201,10 +200,12 @@ class QuadDepthAvoidEnv(gym.Env):
         self.vehicle.spawn((0.0, 0.0, self.config.altitude), self._yaw0)
 
     def set_level(self, level: int) -> None:
-        """Use curriculum level ``level`` (1-4) from the next reset on."""
-        if level not in LEVELS:
+        """Use curriculum level ``level`` (1-4) from the next reset on; ``config.level`` follows."""
+        if isinstance(level, bool) or level not in LEVELS:
             raise ValueError(f"level={level!r} is not one of {sorted(LEVELS)}")
         self.level = int(level)
+        if self.config.level != self.level:
+            self.config = dataclasses.replace(self.config, level=self.level)
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -223,6 +224,8 @@ class QuadDepthAvoidEnv(gym.Env):
             self.course = course
         else:
             self.course = generate_course(rng, self.level, self.config.levels)
+            if not self.config.movers:  # removed after drawing, so the rest of the course is unchanged
+                self.course = dataclasses.replace(self.course, movers=np.zeros((0, 5)))
         yaw0 = float(rng.uniform(-0.3, 0.3))  # drawn always, so a course option leaves the stream unchanged
         self._yaw0 = yaw0 if self.course.start_yaw is None else float(self.course.start_yaw)
         self._build()
