@@ -32,10 +32,18 @@ class ObstacleView:
     """Obstacles as seen from each robot (robot frame), padded to a common count."""
 
     rel_pos: np.ndarray  # (B, M, 2)
-    rel_vel: np.ndarray  # (B, M, 2)
+    rel_vel: np.ndarray  # (B, M, 2) obstacle velocity minus the robot's (what collision risk needs)
     radius: np.ndarray  # (B, M)
     valid: np.ndarray  # (B, M) bool
     scan_points: np.ndarray  # (B, n, 2) laser returns in the robot frame (far beams at max range)
+    robot_speed: np.ndarray  # (B,) forward speed of each robot (m/s): its velocity is (v, 0) in its own frame
+
+    @property
+    def own_vel(self) -> np.ndarray:
+        """(B, M, 2) the obstacles' own velocities in the robot frame (where they will be, not how they close in)."""
+        vel = self.rel_vel.copy()
+        vel[..., 0] += self.robot_speed[:, None]
+        return vel
 
 
 def engine_of(env):
@@ -77,7 +85,7 @@ class BatchPerception:
             poses = np.concatenate([e.robot_pos, e.robot_theta[:, None]], -1)
             rel_p, rel_v = relative_states(e.obstacle_pos, e.obstacle_vel, poses, speed)
             gap = np.sqrt((rel_p * rel_p).sum(-1)) - e.obstacle_radius
-            view = ObstacleView(rel_p, rel_v, e.obstacle_radius.copy(), gap <= cfg.laser_range, pts)
+            view = ObstacleView(rel_p, rel_v, e.obstacle_radius.copy(), gap <= cfg.laser_range, pts, e.v.copy())
         else:
             view = self._laser_view(speed, pts, worlds)
         self.latest = view
@@ -104,4 +112,4 @@ class BatchPerception:
                 order = np.argsort((p * p).sum(-1))[:n]
                 rel_p[i, :n], rel_v[i, :n], radius[i, :n] = p[order], v[order], tracks.radii[order]
                 valid[i, :n] = True
-        return ObstacleView(rel_p, rel_v, radius, valid, pts)
+        return ObstacleView(rel_p, rel_v, radius, valid, pts, e.v.copy())

@@ -21,9 +21,12 @@ class LaserObstacleTracker:
     """Track small moving obstacles from successive laser scans."""
 
     def __init__(self, beam_angles, max_range: float, dt: float, max_extent: float = 0.9, gap: float = 0.15,
-                 **tracker_kwargs):
+                 gap_factor: float = 3.0, min_points: int = 2, **tracker_kwargs):
+        """Clustering keywords as ``cluster_scan``; the rest (gate, noise levels, hits, misses) go to
+        ``MultiObstacleTracker``. All reach it from a wrapper as ``perception_kwargs``."""
         self.beam_angles = np.asarray(beam_angles, dtype=np.float64)
         self.max_range, self.max_extent, self.gap = float(max_range), float(max_extent), float(gap)
+        self.gap_factor, self.min_points = float(gap_factor), int(min_points)
         self.tracker = MultiObstacleTracker(dt, **tracker_kwargs)
 
     def reset(self) -> None:
@@ -32,6 +35,6 @@ class LaserObstacleTracker:
 
     def step(self, ranges, pose) -> TrackSet:
         """Update with one scan taken at robot pose (x, y, theta); returns confirmed tracks."""
-        clusters = cluster_scan(ranges, self.beam_angles, self.max_range, gap=self.gap,
-                                max_extent=self.max_extent).movable
+        clusters = cluster_scan(ranges, self.beam_angles, self.max_range, gap=self.gap, gap_factor=self.gap_factor,
+                                min_points=self.min_points, max_extent=self.max_extent).movable
         return self.tracker.update(to_world(clusters.centres, pose), clusters.radii)
