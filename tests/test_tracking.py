@@ -63,15 +63,18 @@ def test_velocity_error_on_known_motion_is_bounded():
     assert np.linalg.norm(tracks.positions[0] - traj[-1][0][:2]) < 0.06
 
 
-def test_identities_survive_a_crossing_and_a_missed_frame():
+@pytest.mark.parametrize("lane_gap, radius", [(0.9, 0.25), (0.5, 0.15)])
+def test_identities_survive_a_crossing_and_a_missed_frame(lane_gap, radius):
+    # at 0.5 m the other obstacle's detection lies inside the 0.6 m gate at the crossing, so the
+    # assignment (not the gate) must keep the identities
     dt = 0.1
     a0, va = np.array([-1.5, 1.0]), np.array([1.0, 0.0])
-    b0, vb = np.array([1.5, 1.9]), np.array([-1.0, 0.0])
-    traj = [[[*(a0 + va * dt * k), 0.25], [*(b0 + vb * dt * k), 0.25]] for k in range(30)]
+    b0, vb = np.array([1.5, 1.0 + lane_gap]), np.array([-1.0, 0.0])
+    traj = [[[*(a0 + va * dt * k), radius], [*(b0 + vb * dt * k), radius]] for k in range(30)]
     hist = run(LaserObstacleTracker(OFFSETS, 3.5, dt), traj, drop=(12,))
     first, last = hist[5], hist[-1]
     assert len(first.ids) == 2 and len(last.ids) == 2
-    id_a = first.ids[np.argmin(first.positions[:, 1])]  # a travels along y = 1.0, b along y = 1.9
+    id_a = first.ids[np.argmin(first.positions[:, 1])]  # a travels along y = 1.0, b along y = 1 + lane_gap
     assert last.ids[np.argmin(last.positions[:, 1])] == id_a
     assert set(last.ids) == set(first.ids)  # no track was lost or re-born at the crossing or the miss
     np.testing.assert_allclose(last.velocities[np.argmin(last.positions[:, 1])], va, atol=0.15)

@@ -65,14 +65,19 @@ def test_laser_tracks_follow_the_true_obstacles():
 
 def test_oracle_batched_features_equal_single_env_features():
     b, steps = 3, 150
+    terms = ({"risk_penalty": 0.5}, {"heading_reward": 0.5})  # the optional reward terms on, so they are compared
     venv = gym.make_vec(ID, num_envs=b, vectorization_mode="vector_entry_point")
-    venv = PassabilityVector(CollisionProbabilityVector(venv, mode="oracle"), mode="oracle")
+    venv = PassabilityVector(CollisionProbabilityVector(venv, mode="oracle", **terms[0]), mode="oracle", **terms[1])
     acts = random_actions(steps, seed=4, batch=b)
     v_obs = [venv.reset(seed=20)[0]]
+    v_out = []
     for t in range(steps):
-        v_obs.append(venv.step(acts[t])[0])
+        obs, reward, _, _, info = venv.step(acts[t])
+        v_obs.append(obs)
+        v_out.append((reward, info["cp_max"], info["danger"], info["passability"]))
+    compared = 0
     for i in range(b):
-        env = Passability(CollisionProbability(gym.make(ID), mode="oracle"), mode="oracle")
+        env = Passability(CollisionProbability(gym.make(ID), mode="oracle", **terms[0]), mode="oracle", **terms[1])
         obs, _ = env.reset(seed=20 + i)
         np.testing.assert_allclose(obs, v_obs[0][i], atol=1e-6)
         done = False
@@ -80,9 +85,15 @@ def test_oracle_batched_features_equal_single_env_features():
             if done:
                 obs, done = env.reset()[0], False
             else:
-                obs, _, term, trunc, _ = env.step(acts[t, i])
+                obs, reward, term, trunc, info = env.step(acts[t, i])
                 done = term or trunc
+                v_reward, v_cp, v_danger, v_pass = (x[i] for x in v_out[t])
+                assert reward == pytest.approx(v_reward, abs=1e-9), f"world {i} step {t}"
+                assert info["cp_max"] == pytest.approx(v_cp) and info["danger"] == v_danger
+                np.testing.assert_allclose(info["passability"], v_pass, atol=1e-12)
+                compared += 1
             np.testing.assert_allclose(obs, v_obs[t + 1][i], atol=1e-6, err_msg=f"world {i} step {t}")
+    assert compared > 300
 
 
 def test_same_step_autoreset_keeps_terminal_features():
@@ -132,3 +143,24 @@ def test_batch_perception_modes_and_oracle_range():
     laser = BatchPerception(engine, mode="laser")
     assert not laser.update().valid.any()  # a track needs two hits before it is confirmed
     assert laser.update().valid.any() == view.valid.any()
+
+
+def test_passability_sweeps_obstacles_along_their_own_motion():
+    # static obstacles seen from a robot driving forward: their footprints must not move, so the
+    # passabilities equal those of the same obstacles with zero velocity (the corridor is the robot's motion)
+    env = Passability(gym.make(ID, obstacle_motion="static", num_obstacles=20), mode="oracle")
+    env.reset(seed=3)
+    moving = differs = 0
+    for _ in range(40):
+        _, _, term, trunc, info = env.step(np.array([1.0, 0.0], np.float32))
+        view = env.perception.latest
+        if term or trunc:
+            break
+        assert np.abs(view.own_vel[view.valid]).max(initial=0.0) < 1e-9  # static: no own motion
+        still = env.grid(view.rel_pos, np.zeros_like(view.rel_vel), view.radius, view.valid, view.scan_points)
+        np.testing.assert_array_equal(info["passability"], still[0])
+        if env.unwrapped.engine.v[0] > 0.2 and view.valid.any():
+            moving += 1
+            relative = env.grid(view.rel_pos, view.rel_vel, view.radius, view.valid, view.scan_points)
+            differs += not np.array_equal(relative, still)  # the relative velocity sweeps them toward the robot
+    assert moving > 10 and differs > 0
