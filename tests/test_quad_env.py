@@ -522,8 +522,8 @@ def test_sb3_ppo_multi_input_runs():
 
     env = gym.make("QuadDepthAvoid-v0")
     model = PPO("MultiInputPolicy", env, n_steps=256, batch_size=64, n_epochs=1, seed=0, device="cpu")
-    model.learn(2048)
-    assert model.num_timesteps >= 2048
+    model.learn(3072)  # "a few thousand steps" (issue 5)
+    assert model.num_timesteps >= 3072
     action, _ = model.predict(env.reset(seed=1)[0], deterministic=True)
     assert env.action_space.contains(action)
 
