@@ -129,6 +129,9 @@ def test_spawn_subprocess_vector_env(env_id):
         assert reward.shape == (2,) and "is_success" in info
         single = gym.make(env_id)
         assert_same(single.reset(seed=1)[0], batch_item(envs.reset(seed=0)[0], 1))
+        assert len({proc.pid for proc in envs.processes}) == 2  # one process per env
+        if "_client" in vars(single.unwrapped):  # pybullet envs: each process holds its own connected client
+            assert all(c >= 0 for c in envs.get_attr("_client"))
     finally:
         envs.close()
 
