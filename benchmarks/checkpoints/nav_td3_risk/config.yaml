@@ -58,5 +58,5 @@ callbacks:
   checkpoint_freq: 20000
   keep_checkpoints: 2
   final_eval_episodes: 50
-  progress_bar: false
+  progress_bar: true
   log_window: 100
