@@ -24,12 +24,11 @@ Nothing is flown here; the table goes to ``benchmarks/results/quad_level_difficu
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 
-from navzoo.zoo.leaderboard import TABLE_MARK
+from navzoo.zoo.leaderboard import TABLE_MARK, load_results
 
 ROOT = Path(__file__).resolve().parents[1]
 NEAR = 1.0  # m, a close approach
@@ -64,15 +63,15 @@ def level_measures(records: list[dict]) -> dict:
 
 def load(results_dir: Path) -> dict[str, dict[str, dict]]:
     """{agent: {cell: measures}} from the quad_levels result files (one file per agent and seed, pooled)."""
-    folder = results_dir / "quad_levels"
-    files = sorted(folder.glob("*.json"))
-    if not files:
-        raise ValueError(f"no result files under {folder}; run navzoo evaluate --suite quad_levels")
+    experiments = load_results(results_dir).get("quad_levels")
+    if not experiments:
+        raise ValueError(f"no result files under {results_dir / 'quad_levels'}; "
+                         "run navzoo evaluate --suite quad_levels")
     pooled: dict[str, dict[str, list]] = {}
-    for path in files:
-        result = json.loads(path.read_text())
-        for cell, summary in result["cells"].items():
-            pooled.setdefault(result["experiment"], {}).setdefault(cell, []).extend(summary["raw"])
+    for agent, results in experiments.items():
+        for result in results:
+            for cell, summary in result["cells"].items():
+                pooled.setdefault(agent, {}).setdefault(cell, []).extend(summary["raw"])
     return {agent: {cell: level_measures(raw) for cell, raw in sorted(cells.items())}
             for agent, cells in sorted(pooled.items())}
 

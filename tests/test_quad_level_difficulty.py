@@ -16,7 +16,8 @@ def record(outcome, min_depth, path_length=0.0, time=1.0):
 def write_result(root, experiment, seed, cells):
     folder = root / "quad_levels"
     folder.mkdir(parents=True, exist_ok=True)
-    body = {"experiment": experiment, "seed": seed, "cells": {c: {"raw": raw} for c, raw in cells.items()}}
+    body = {"suite": "quad_levels", "experiment": experiment, "seed": seed,
+            "cells": {c: {"raw": raw} for c, raw in cells.items()}}
     (folder / f"{experiment}__seed{seed}.json").write_text(json.dumps(body))
 
 
