@@ -81,17 +81,18 @@ class BatchPerception:
         speed = np.empty((e.num_worlds, 2))  # (B, 2) odometry
         speed[:, 0], speed[:, 1] = e.v * np.cos(e.robot_theta), e.v * np.sin(e.robot_theta)
         pts = e.ranges[:, :, None] * self._beam_dirs
+        robot_speed = e.v.copy()  # (B,) the robot's velocity is (v, 0) in its own frame
         if self.mode == "oracle":
             poses = np.concatenate([e.robot_pos, e.robot_theta[:, None]], -1)
             rel_p, rel_v = relative_states(e.obstacle_pos, e.obstacle_vel, poses, speed)
             gap = np.sqrt((rel_p * rel_p).sum(-1)) - e.obstacle_radius
-            view = ObstacleView(rel_p, rel_v, e.obstacle_radius.copy(), gap <= cfg.laser_range, pts, e.v.copy())
+            view = ObstacleView(rel_p, rel_v, e.obstacle_radius.copy(), gap <= cfg.laser_range, pts, robot_speed)
         else:
-            view = self._laser_view(speed, pts, worlds)
+            view = self._laser_view(speed, pts, robot_speed, worlds)
         self.latest = view
         return view
 
-    def _laser_view(self, speed, pts, worlds):
+    def _laser_view(self, speed, pts, robot_speed, worlds):
         e, k = self.engine, self.max_tracks
         prev = self.latest
         b = e.num_worlds
@@ -112,4 +113,4 @@ class BatchPerception:
                 order = np.argsort((p * p).sum(-1))[:n]
                 rel_p[i, :n], rel_v[i, :n], radius[i, :n] = p[order], v[order], tracks.radii[order]
                 valid[i, :n] = True
-        return ObstacleView(rel_p, rel_v, radius, valid, pts, e.v.copy())
+        return ObstacleView(rel_p, rel_v, radius, valid, pts, robot_speed)
