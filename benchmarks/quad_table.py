@@ -62,9 +62,8 @@ ORDER = ["quad_a3c", "quad_gru_a3c", "quad_gru_a3c_cl", "quad_a3c_n20", "quad_gr
          "quad_gru_a3c_cl_n20_f4_mreg_clear_fov120", "quad_gru_a3c_cl_n20_f4_mreg_n10",
          "quad_gru_a3c_cl_n20_f4_mreg_lr3", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln",
          "quad_gru_a3c_cl_n20_f4_mreg_n5_ln", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mclear",
-         "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_averaged",
-         "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_f8", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_early",
-         "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_early_averaged",
+         "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_f8",
+         "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_early",
          "quad_a3c_n20_f4_mreg_n10_ln", "quad_gru_a3c_n20_f4_mreg_n10_ln", "quad_a2c", "quad_recurrent_ppo"]
 # the columns of the Table-2-shaped table and the curves: the paper's three agents at its
 # parameters (n = 5) and at n = 20, the curriculum variant with the best pooled final
@@ -145,11 +144,17 @@ def result_file(run: dict) -> dict:
 
 
 def by_experiment(runs: list[dict]) -> dict[str, list[dict]]:
-    """Runs grouped by experiment, in ``ORDER`` (experiments not in it last)."""
+    """Runs grouped by experiment, in ``ORDER`` (experiments not in it last); a weight average
+    (``<name>_averaged``) comes right after its experiment."""
     groups: dict[str, list[dict]] = defaultdict(list)
     for r in runs:
         groups[r["experiment"]].append(r)
-    return {e: groups[e] for e in sorted(groups, key=lambda e: ORDER.index(e) if e in ORDER else len(ORDER))}
+
+    def rank(e: str) -> tuple[int, bool]:
+        base = e.removesuffix(AVERAGED_SUFFIX)
+        return (ORDER.index(base) if base in ORDER else len(ORDER), base != e)
+
+    return {e: groups[e] for e in sorted(groups, key=rank)}
 
 
 def pooled(seed_runs: list[dict], milestone: int) -> tuple[float, float, float] | None:

@@ -139,3 +139,12 @@ def test_a_weight_averaged_run_is_also_tabled_as_its_averaged_view(tmp_path):
     assert saved["cells"]["after_1000"]["success_rate"] == 0.2
     plain = fake_run(tmp_path / "runs", "quad_a3c", 0, [0.1])
     assert [v["experiment"] for v in bench.load_views(plain)] == ["quad_a3c"]
+
+
+def test_a_weight_average_is_ordered_right_after_its_experiment():
+    bench = load_script()
+    names = ["quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_averaged", "quad_a2c", "unlisted_averaged",
+             "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_f8", "unlisted", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred"]
+    order = list(bench.by_experiment([{"experiment": n} for n in names]))
+    assert order == ["quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_averaged",
+                     "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_f8", "quad_a2c", "unlisted", "unlisted_averaged"]
