@@ -64,6 +64,26 @@ class TargetActionEnv(gym.Env):
         return np.zeros(1, dtype=np.float32), reward, True, False, {"is_success": reward > -0.01}
 
 
+class CountingMoverEnv(CountingEnv):
+    """:class:`CountingEnv` with ``info["movers"]``: one mover row (in range, x = t / 10, 0, 0,
+    0) for the state at step t and an empty second slot, the layout of ``info_movers=2``."""
+
+    def _movers(self) -> np.ndarray:
+        return np.array([[1.0, self.t / 10.0, 0.0, 0.0, 0.0], [0.0] * 5])
+
+    def reset(self, *, seed=None, options=None):
+        obs, info = super().reset(seed=seed, options=options)
+        return obs, {**info, "movers": self._movers()}
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = super().step(action)
+        return obs, reward, terminated, truncated, {**info, "movers": self._movers()}
+
+
+def counting_mover_env(**kwargs) -> CountingMoverEnv:
+    return CountingMoverEnv(**kwargs)
+
+
 def counting_env(**kwargs) -> CountingEnv:
     return CountingEnv(**kwargs)
 
@@ -159,7 +179,7 @@ def train_aux_head(env, model_kwargs: dict, hp: dict, updates: int, loss_index: 
     obs, _ = env.reset(seed=0)
     hidden, losses = local.initial_state(), []
     for _ in range(updates):
-        obs, hidden, done, _, _, losses_t = run_update(local, shared, optimizer, env, obs, hidden, hp)
+        obs, hidden, done, _, _, losses_t, _ = run_update(local, shared, optimizer, env, obs, hidden, hp)
         losses.append(losses_t[loss_index])
         if done is not None:
             obs, _ = env.reset()

@@ -114,13 +114,13 @@ def test_rollout_bootstraps_only_on_truncation(kwargs, terminated):
     local = ActorCritic(env_factory().observation_space, env_factory().action_space, recurrent=False)
     env = env_factory()
     obs, _ = env.reset()
-    _, _, done, n, reward, losses = run_update(local, shared, RecordingOptimizer(shared.parameters()), env, obs,
+    _, _, done, n, reward, losses, _ = run_update(local, shared, RecordingOptimizer(shared.parameters()), env, obs,
                                                local.initial_state(), HP)
     assert n == 3 and reward == 3.0 and done["terminated"] is terminated and done["truncated"] is not terminated
     assert losses[1] == pytest.approx(_value_loss(shared, env_factory, [1.0, 1.0, 1.0], terminated), rel=1e-5)
     scaled = {**HP, "reward_scale": 0.5}
     obs, _ = env.reset()
-    *_, losses = run_update(local, shared, RecordingOptimizer(shared.parameters()), env, obs, local.initial_state(),
+    *_, losses, _ = run_update(local, shared, RecordingOptimizer(shared.parameters()), env, obs, local.initial_state(),
                             scaled)
     assert losses[1] == pytest.approx(_value_loss(shared, env_factory, [0.5, 0.5, 0.5], terminated), rel=1e-5)
 
@@ -158,7 +158,8 @@ def test_rollout_with_gae_and_huber_trains_the_critic_on_td_lambda_targets(lam):
     obs, _ = env.reset()
     rewards = [20.0, 20.0, 20.0]  # reward_scale 20: errors past the Huber knee
     hp = {**HP, "reward_scale": 20.0, "gae_lambda": lam, "value_loss": "huber"}
-    *_, losses = run_update(local, shared, RecordingOptimizer(shared.parameters()), env, obs, local.initial_state(), hp)
+    *_, losses, _ = run_update(local, shared, RecordingOptimizer(shared.parameters()), env, obs,
+                               local.initial_state(), hp)
     values, last = _rollout_values(shared, env_factory, rewards, terminated=False)
     targets = gae_advantages(rewards, values, last, HP["gamma"], lam) + values
     expected = float(torch.nn.functional.smooth_l1_loss(torch.as_tensor(values), torch.as_tensor(targets),

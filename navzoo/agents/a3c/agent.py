@@ -110,6 +110,7 @@ class GRUA3C:
                  depth_prediction: int = 0, depth_coef: float = 1.0, mean_reg: float = 0.0,
                  layer_norm: bool = False, mover_prediction: int = 0, mover_coef: float = 1.0,
                  mover_columns: int = 0, mover_columns_coef: float = 1.0, weight_averaging: float = 0.0,
+                 privileged_critic: int = 0,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
                  eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100):
@@ -154,7 +155,7 @@ class GRUA3C:
                              "separate_critic": bool(separate_critic), "normalize_vector": bool(normalize_vector),
                              "distribution": str(distribution), "depth_prediction": depth_prediction,
                              "layer_norm": bool(layer_norm), "mover_prediction": mover_prediction,
-                             "mover_columns": mover_columns}
+                             "mover_columns": mover_columns, "privileged_critic": privileged_critic}
         self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
                    "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
                    "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule),

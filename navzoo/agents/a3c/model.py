@@ -81,6 +81,20 @@ were still never active on level-1 frames). Growing feature norms are a known sy
 lost plasticity in RL, which layer normalisation mitigates (Lyle et al. 2023,
 "Understanding plasticity in neural networks"). Not the paper's.
 
+``privileged_critic=k`` (ours, not the paper's) gives the critic the current state's true
+mover rows (``info["movers"]``, the first k movers along the course: in range, position and
+velocity in the yaw frame) on top of its GRU features: V = v(f) + u([f, m]), u an MLP
+whose output starts at 0, so training starts from the plain critic. The actor never sees
+them, so the policy still acts on the paper's observation and evaluation needs no
+simulator state; only training reads it. This is the asymmetric actor-critic of Pinto et
+al. (2018, "Asymmetric actor critic for image-based robot learning"); conditioning on the
+history features as well as the state is what keeps the policy gradient unbiased in a
+partially observed task (Baisero and Amato 2022, "Unbiased asymmetric reinforcement
+learning under partial observability"). Why: movers end most of the best models'
+failed level-4 episodes, and a critic that cannot see where a mover is going cannot say
+which states are about to end in a -200 hit, so the advantages of the actions that led
+there are noise; with the movers' state the critic can.
+
 Any env with a Box observation (a vector, or an image in channels-first layout) or a Dict
 of one image and one vector, and a Box action, fits. uint8 images are scaled by 1/255.
 """
@@ -260,7 +274,8 @@ class ActorCritic(nn.Module):
     def __init__(self, observation_space: spaces.Space, action_space: spaces.Space, recurrent: bool = True,
                  hidden_size: int = 256, init_log_std: float = -0.5, separate_critic: bool = False,
                  normalize_vector: bool = False, distribution: str = "gaussian", depth_prediction: int = 0,
-                 layer_norm: bool = False, mover_prediction: int = 0, mover_columns: int = 0):
+                 layer_norm: bool = False, mover_prediction: int = 0, mover_columns: int = 0,
+                 privileged_critic: int = 0):
         super().__init__()
         if distribution not in DISTRIBUTIONS:
             raise ValueError(f"distribution={distribution!r} must be one of {list(DISTRIBUTIONS)}")
@@ -330,6 +345,14 @@ class ActorCritic(nn.Module):
                 raise ValueError(f"mover_columns={mover_columns} must divide the image width {width}")
             self.mover_columns_head = nn.Sequential(nn.Linear(self.hidden_size + n_act, 128), nn.ReLU(),
                                                     nn.Linear(128, width // self.mover_columns), nn.Sigmoid())
+        if int(privileged_critic) != privileged_critic or privileged_critic < 0:
+            raise ValueError(f"privileged_critic={privileged_critic!r} must be an integer >= 0 (0: off)")
+        self.privileged_critic = int(privileged_critic)
+        if self.privileged_critic:  # last again; its output layer starts at 0, so V starts as the plain critic's
+            self.privileged_value = nn.Sequential(nn.Linear(self.hidden_size + 5 * self.privileged_critic, 128),
+                                                  nn.ReLU(), nn.Linear(128, 1))
+            nn.init.zeros_(self.privileged_value[2].weight)
+            nn.init.zeros_(self.privileged_value[2].bias)
 
     @property
     def state_size(self) -> int:
@@ -387,10 +410,27 @@ class ActorCritic(nn.Module):
         """The deterministic policy's action: the Gaussian's (tanh) mean, or the Beta's mean."""
         return a if self.distribution == "gaussian" else BoxBeta(a, b).mean
 
-    def forward(self, image, vector, hidden):
+    def forward(self, image, vector, hidden, privileged=None):
         """(policy parameters a, b, value, new hidden) for a batch: (tanh mean, log-std) or
-        (alpha, beta); ``hidden`` is ignored by the dense core."""
-        return self.forward_features(image, vector, hidden)[:4]
+        (alpha, beta); ``hidden`` is ignored by the dense core; ``privileged``: see
+        :meth:`forward_features`."""
+        return self.forward_features(image, vector, hidden, privileged)[:4]
+
+    def privileged_input(self, movers, batch: int = 1) -> torch.Tensor:
+        """The privileged critic's extra input (B, 5 k) from ``info["movers"]`` rows (k, 5) or
+        (B, k, 5) of the current state; ``None`` gives zeros (no mover in range)."""
+        k = self.privileged_critic
+        if not k:
+            raise ValueError("privileged_input needs a model built with privileged_critic > 0")
+        if movers is None:
+            return torch.zeros(batch, 5 * k)
+        rows = torch.as_tensor(np.asarray(movers), dtype=torch.float32)
+        if rows.ndim == 2:
+            rows = rows.unsqueeze(0)
+        if rows.ndim != 3 or rows.shape[1:] != (k, 5):
+            raise ValueError(f"privileged critic input of shape {tuple(rows.shape)} does not fit "
+                             f"privileged_critic={k}: expected ({k}, 5) rows (in range, x, y, vx, vy) per sample")
+        return rows.flatten(1)
 
     def predict_next_depth(self, features: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """The auxiliary head's prediction of :func:`depth_target` of the next observation,
@@ -413,8 +453,16 @@ class ActorCritic(nn.Module):
             raise ValueError("predict_mover_columns needs a model built with mover_columns > 0")
         return self.mover_columns_head(torch.cat([features, action], dim=1))
 
-    def forward_features(self, image, vector, hidden):
-        """``forward``'s (a, b, value, new hidden) and the actor's core output (B, hidden)."""
+    def forward_features(self, image, vector, hidden, privileged=None):
+        """``forward``'s (a, b, value, new hidden) and the actor's core output (B, hidden).
+
+        With ``privileged_critic=k`` the value is V = v(f) + u([f, m]) (f the critic's core
+        output, m the current state's ``info["movers"]`` rows, flattened, from
+        ``privileged``; ``None``: zeros) and u a small MLP whose output layer starts at 0: an
+        asymmetric critic (Pinto et al. 2018) that conditions on the history and the movers'
+        true state, V(h, s), the form Baisero and Amato 2022 show keeps the policy gradient
+        unbiased. The actor's outputs never depend on ``privileged``.
+        """
         if hidden.shape[-1] != self.state_size:
             raise ValueError(f"hidden state has width {hidden.shape[-1]}; this model carries {self.state_size}")
         if vector is not None:
@@ -427,6 +475,10 @@ class ActorCritic(nn.Module):
             critic_out, h_critic = self._features("critic_", image, vector, hidden[:, self.hidden_size:])
             h = torch.cat([h_actor, h_critic], dim=1)
         value = self.value(critic_out).squeeze(1)
+        if self.privileged_critic:
+            extra = privileged if torch.is_tensor(privileged) else self.privileged_input(privileged,
+                                                                                         critic_out.shape[0])
+            value = value + self.privileged_value(torch.cat([critic_out, extra], dim=1)).squeeze(1)
         if self.distribution == "gaussian":
             return torch.tanh(self.mean(out)), self.log_std.expand(out.shape[0], -1), value, h, out
         alpha, beta = (1.0 + nn.functional.softplus(self.concentration(out))).chunk(2, dim=1)

@@ -29,6 +29,9 @@ onto a bound, full yaw or minimum speed, stayed there for thousands of episodes 
 good); the penalty's pull 2 mean_reg u does not vanish there, and is negligible against
 the policy gradient inside the box. It does nothing against a collapse whose mean sits
 inside the box.
+With ``privileged_critic`` the critic also reads each state's ``info["movers"]``, the info
+that came with that observation (from ``reset`` or the step that produced it), which is why
+``run_update`` takes the current ``info`` and returns the newest one.
 Local gradients are set to None after every update so they never accumulate. With
 ``normalize_vector`` the rollout's raw state vectors then update the shared model's
 running mean and variance (the next rollout's pull brings them to the local copy). The GRU
@@ -46,7 +49,6 @@ import multiprocessing as mp
 import signal
 import time
 import traceback
-from typing import Any
 
 import numpy as np
 import torch
@@ -135,12 +137,25 @@ def _info_target(info: dict, key: str, head: str, value: int):
     return info[key]
 
 
-def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hidden, hp: dict):
-    """One n-step rollout and update.
+def _critic_movers(local: ActorCritic, info: dict | None):
+    """The privileged critic's input for the state ``info`` came with (None without that critic)."""
+    if not local.privileged_critic:
+        return None
+    if info is None:
+        raise ValueError(f"privileged_critic={local.privileged_critic} needs the info that came with the "
+                         f"observation (run_update's info argument)")
+    return local.privileged_input(_info_target(info, "movers", "privileged_critic", local.privileged_critic))
+
+
+def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hidden, hp: dict,
+               info: dict | None = None):
+    """One n-step rollout and update from ``obs`` (and the ``info`` that came with it, read
+    only by a ``privileged_critic``).
 
     Returns (obs, hidden, finished-episode info or None, steps, reward sum, (policy loss,
     value loss, mean entropy, mean auxiliary depth loss, mean auxiliary mover loss, mean
-    auxiliary mover-column loss (each 0 without its head))).
+    auxiliary mover-column loss (each 0 without its head)), the info that came with the
+    returned obs).
     """
     local.load_state_dict(shared.state_dict())
     hidden = hidden.detach()
@@ -151,12 +166,13 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     mean_penalties = []  # per step: squared pre-tanh activation of the Gaussian mean (mean_reg)
     mean_reg = hp.get("mean_reg", 0.0)
     terminated = truncated = False
-    info: dict[str, Any] = {}
+    critic_movers = _critic_movers(local, info)
+    info = {} if info is None else info
     image, vector = to_tensor(local.layout, obs, batched=False)
     for _ in range(hp["n_steps"]):
         if local.normalize_vector:
             vectors.append(vector)
-        a, b, value, hidden, features = local.forward_features(image, vector, hidden)
+        a, b, value, hidden, features = local.forward_features(image, vector, hidden, critic_movers)
         if mean_reg:
             mean_penalties.append(local.mean(features).pow(2).sum())
         dist = local.action_distribution(a, b)
@@ -167,6 +183,7 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
         obs, reward, terminated, truncated, info = env.step(scale_action(env.action_space, action[0]))
         rewards.append(float(reward))
         image, vector = to_tensor(local.layout, obs, batched=False)  # the next step's input (and target)
+        critic_movers = _critic_movers(local, info)
         taken = action.detach().clamp(-1.0, 1.0)
         if local.depth_prediction:
             target = depth_target(image, local.depth_prediction)
@@ -182,7 +199,7 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     last_value = 0.0
     if not terminated:
         with torch.no_grad():
-            last_value = float(local(image, vector, hidden)[2][0])
+            last_value = float(local(image, vector, hidden, critic_movers)[2][0])
     scale = hp.get("reward_scale", 1.0)  # the critic learns scaled returns; reported rewards stay unscaled
     scaled = [scale * r for r in rewards]
     bootstrap = bootstrap_value(terminated, last_value)
@@ -223,7 +240,7 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     done_info = None
     if terminated or truncated:
         done_info = {"terminated": terminated, "truncated": truncated, **info}
-    return obs, hidden, done_info, len(rewards), float(sum(rewards)), losses
+    return obs, hidden, done_info, len(rewards), float(sum(rewards)), losses, info
 
 
 def _episode_level(counters: dict, hp: dict, rng: np.random.Generator) -> int:
@@ -245,7 +262,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
         rng = np.random.default_rng([hp["seed"], rank, hp.get("session", 0)])  # rehearsal draws
         level = _episode_level(counters, hp, rng)
         set_env_level(env, level)
-        obs, _ = env.reset(seed=hp["seed"] * 1000 + rank + 100 * hp.get("session", 0))
+        obs, info = env.reset(seed=hp["seed"] * 1000 + rank + 100 * hp.get("session", 0))
         hidden = local.initial_state()
         ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(6), 0
         t0 = time.perf_counter()
@@ -256,7 +273,8 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
             lr = learning_rate_at(hp, counters["episodes"].value, counters["steps"].value)
             for group in optimizer.param_groups:  # this process's view; the moments stay shared
                 group["lr"] = lr
-            obs, hidden, done, n, reward, losses = run_update(local, shared, optimizer, env, obs, hidden, hp)
+            obs, hidden, done, n, reward, losses, info = run_update(local, shared, optimizer, env, obs, hidden, hp,
+                                                                    info)
             with counters["steps"].get_lock():
                 counters["steps"].value += n
             ep_len += n
@@ -280,7 +298,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
                 queue.put(("episode", rank, stats))
                 level = _episode_level(counters, hp, rng)
                 set_env_level(env, level)
-                obs, _ = env.reset()
+                obs, info = env.reset()
                 hidden = local.initial_state()
                 ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(6), 0
     except Exception:
