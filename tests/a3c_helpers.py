@@ -64,12 +64,8 @@ class TargetActionEnv(gym.Env):
         return np.zeros(1, dtype=np.float32), reward, True, False, {"is_success": reward > -0.01}
 
 
-class CountingMoverEnv(CountingEnv):
-    """:class:`CountingEnv` with ``info["movers"]``: one mover row (in range, x = t / 10, 0, 0,
-    0) for the state at step t and an empty second slot, the layout of ``info_movers=2``."""
-
-    def _movers(self) -> np.ndarray:
-        return np.array([[1.0, self.t / 10.0, 0.0, 0.0, 0.0], [0.0] * 5])
+class _MoverInfo:
+    """Adds ``info["movers"] = self._movers()`` to ``reset`` and ``step`` of the env it is mixed into."""
 
     def reset(self, *, seed=None, options=None):
         obs, info = super().reset(seed=seed, options=options)
@@ -78,6 +74,15 @@ class CountingMoverEnv(CountingEnv):
     def step(self, action):
         obs, reward, terminated, truncated, info = super().step(action)
         return obs, reward, terminated, truncated, {**info, "movers": self._movers()}
+
+
+class CountingMoverEnv(_MoverInfo, CountingEnv):
+    """:class:`CountingEnv` with ``info["movers"]``: one mover row (in range, x = t / 10, 0, 0,
+    0) for the state at step t and an empty second slot, the layout of ``info_movers=2``."""
+
+    def _movers(self) -> np.ndarray:
+        return np.array([[1.0, self.t / 10.0, 0.0, 0.0, 0.0], [0.0] * 5])
+
 
 
 def counting_mover_env(**kwargs) -> CountingMoverEnv:
@@ -121,7 +126,7 @@ class MovingBarEnv(gym.Env):
         return self._obs(), 0.0, False, self.t >= 8, {}
 
 
-class MovingBarMoverEnv(MovingBarEnv):
+class MovingBarMoverEnv(_MoverInfo, MovingBarEnv):
     """:class:`MovingBarEnv` whose bar is a "mover": ``info["movers"]`` holds one row (in
     range, x, y, vx, vy) with x the bar's left column / size * 2 - 1 and y, vx, vy = 0, and a
     second, empty slot (not in range), the layout of QuadDepthAvoid's ``info_movers=2``."""
@@ -129,13 +134,6 @@ class MovingBarMoverEnv(MovingBarEnv):
     def _movers(self) -> np.ndarray:
         return np.array([[1.0, self.column / self.size * 2.0 - 1.0, 0.0, 0.0, 0.0], [0.0] * 5])
 
-    def reset(self, *, seed=None, options=None):
-        obs, info = super().reset(seed=seed, options=options)
-        return obs, {**info, "movers": self._movers()}
-
-    def step(self, action):
-        obs, reward, terminated, truncated, info = super().step(action)
-        return obs, reward, terminated, truncated, {**info, "movers": self._movers()}
 
 
 class MovingBarColumnsEnv(MovingBarEnv):
