@@ -2,6 +2,7 @@
 
     python benchmarks/quad_failures.py --runs benchmarks/checkpoints/quad_gru_a3c_cl_n20
     python benchmarks/quad_failures.py --runs runs/quad_gru_a3c_cl_n20_f4/0 --episodes 50
+    python benchmarks/quad_failures.py --runs R --max-forward 0.0   # the same policy flown slower
 
 Each run (a ``navzoo train`` folder, or a checkpoint folder holding its ``config.yaml``)
 flies ``--episodes`` deterministic episodes on ``--level`` (4) with reset seeds from
@@ -14,6 +15,10 @@ from the heading, within half the field of view, in at least 10 of the last 20 s
 the hit outside half the field of view, i.e. a mover that had been seen and had left the
 view when it reached the vehicle. Headings come from the quaternion in the observation's
 state; mover positions from the course record at ``info["time"]``.
+
+``--max-forward A`` caps the policy's forward-speed action at A (in its [-1, 1] range, so
+0.0 is the middle of the env's speed range) before each step, everything else unchanged:
+whether the same policy would hit fewer movers if it flew slower.
 """
 
 from __future__ import annotations
@@ -50,7 +55,18 @@ def bearings(positions: np.ndarray, yaws: np.ndarray, targets: np.ndarray) -> np
     return np.degrees(np.arctan2(np.sin(angle), np.cos(angle)))
 
 
-def fly(run: str | Path, episodes: int, level: int = 4, seed_base: int = SEED_BASE, progress: bool = True) -> list:
+def capped(action, max_forward: float | None) -> np.ndarray:
+    """``action`` with its forward-speed entry (index 0) lowered to at most ``max_forward``; unchanged for None."""
+    action = np.array(action, dtype=np.float32)
+    if max_forward is not None:
+        if not -1.0 <= max_forward <= 1.0:
+            raise ValueError(f"max_forward={max_forward!r} must lie in [-1, 1], the forward action's range")
+        action[..., 0] = np.minimum(action[..., 0], max_forward)
+    return action
+
+
+def fly(run: str | Path, episodes: int, level: int = 4, seed_base: int = SEED_BASE, progress: bool = True,
+        max_forward: float | None = None) -> list:
     """One record per episode: outcome, hit, and for a mover hit the steps of the last 2 s with it in view
     (``in_view``), its absolute bearing (deg) at the hit (``hit_bearing``) and whether that lies outside
     half the field of view (``from_side``)."""
@@ -68,6 +84,7 @@ def fly(run: str | Path, episodes: int, level: int = 4, seed_base: int = SEED_BA
         track = []  # (position, yaw, time of the step's physics) per step
         while not done:
             action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
+            action = capped(action, max_forward)
             start = np.zeros((1,), dtype=bool)
             t_physics = info["time"]  # the movers stand where they were at the start of the step
             obs, _, terminated, truncated, info = env.step(action)
@@ -111,10 +128,14 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", nargs="+", required=True, help="run or checkpoint folders (with config.yaml)")
     ap.add_argument("--episodes", type=int, default=100)
     ap.add_argument("--level", type=int, default=4)
+    ap.add_argument("--max-forward", type=float, default=None,
+                    help="cap the forward-speed action at this value in [-1, 1] (default: no cap)")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "quad_failures.md")
     args = ap.parse_args(argv)
     if args.episodes < 1:
         raise SystemExit(f"--episodes={args.episodes} must be >= 1")
+    if args.max_forward is not None and not -1.0 <= args.max_forward <= 1.0:
+        raise SystemExit(f"--max-forward={args.max_forward} must lie in [-1, 1]")
     lines = [f"# QuadDepthAvoid-v0: how level-{args.level} episodes end", "",
              f"`python benchmarks/quad_failures.py --runs ... --episodes {args.episodes}`; deterministic "
              f"episodes, reset seeds from {SEED_BASE:,}. Rates are fractions of all episodes; \"mover in view\" "
@@ -124,8 +145,9 @@ def main(argv=None) -> int:
              "| run | episodes | success | collision | " + " | ".join(f"hit {k}" for k in OBSTACLE_KINDS)
              + " | mover in view | mover from the side | other (time-out, out of bounds, flipped) |",
              "|---|---:|---:|---:|" + "---:|" * len(OBSTACLE_KINDS) + "---:|---:|---:|"]
+    cap = "" if args.max_forward is None else f" (forward action <= {args.max_forward:g})"
     for run in args.runs:
-        lines.append(table_row(str(run), fly(run, args.episodes, args.level)))
+        lines.append(table_row(f"{run}{cap}", fly(run, args.episodes, args.level, max_forward=args.max_forward)))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -42,3 +42,33 @@ def test_side_hits_are_counted_from_the_bearing_at_the_hit():
                {"outcome": "success", "hit": None, "in_view": None, "hit_bearing": None, "from_side": None}]
     cells = [c.strip() for c in qf.table_row("r", records).strip("|").split("|")]
     assert cells[8:10] == ["2 of 2", "1 of 2"]  # both seen in >= 10 of 20 steps, one struck from the side
+
+
+def test_forward_cap_lowers_only_the_forward_action():
+    qf = load_benchmark("quad_failures")
+    np.testing.assert_allclose(qf.capped([0.8, -0.9], 0.0), [0.0, -0.9])
+    np.testing.assert_allclose(qf.capped([-0.4, 0.9], 0.0), [-0.4, 0.9])  # already below the cap
+    np.testing.assert_allclose(qf.capped([[0.8, 0.3]], -0.5), [[-0.5, 0.3]])  # batched
+    np.testing.assert_allclose(qf.capped([0.8, 0.3], None), [0.8, 0.3])
+    with pytest.raises(ValueError, match="max_forward=1.5"):
+        qf.capped([0.0, 0.0], 1.5)
+    with pytest.raises(SystemExit, match="max-forward"):
+        qf.main(["--runs", CHECKPOINT, "--max-forward", "-2"])
+
+
+def test_capped_flights_send_the_capped_action_to_the_env(monkeypatch):
+    from navzoo.envs.quad import env as quad_env
+
+    qf = load_benchmark("quad_failures")
+    sent, original = [], quad_env.QuadDepthAvoidEnv.step
+
+    def record(self, action):
+        sent.append(np.asarray(action, dtype=float).reshape(-1).copy())
+        return original(self, action)
+
+    monkeypatch.setattr(quad_env.QuadDepthAvoidEnv, "step", record)
+    records = qf.fly(CHECKPOINT, 1, level=1, progress=False, max_forward=-0.5)
+    assert len(records) == 1 and sent
+    forward = np.array([a[0] for a in sent])
+    assert forward.max() <= -0.5 + 1e-6
+    assert np.abs(np.array([a[1] for a in sent])).max() > 0.0  # the yaw action still comes from the policy
