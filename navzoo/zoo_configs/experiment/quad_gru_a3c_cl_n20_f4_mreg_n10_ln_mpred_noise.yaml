@@ -9,7 +9,9 @@
 # measured step, 0.61 -> 0.37, cost 0.33. This asks whether the next step up helps: the
 # noisier policy may also promote later (the 0.75 threshold is met by the noisy policy).
 # Nothing else changes. Seeds fixed before any run: 0 and 1 (one per core); a third in a
-# later session if these two are not negative; all that finish are reported.
+# later session if these two are not negative; all that finish are reported. Seeds 2 and 3
+# fixed on 2026-12-20 while 0 and 1 were at about 3,500 episodes, before their 4,000 and
+# 5,000 evaluations existed; they are run whatever 0 and 1 give, and reported with them.
 defaults:
   - quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred
 name: quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_noise
