@@ -17,11 +17,12 @@ import torch
 from gymnasium import spaces
 
 import navzoo.envs  # noqa: F401  (registers the ids)
+from navzoo.agents.a3c import worker as a3c_worker
 from navzoo.agents.a3c.agent import A3C, GRUA3C, WorkerError
 from navzoo.agents.a3c.model import ActorCritic, BoxBeta, observation_layout, to_tensor
 from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages, n_step_returns
 from navzoo.agents.a3c.shared_adam import SharedAdam
-from navzoo.agents.a3c.worker import learning_rate_at, run_update, scale_action, value_loss_sum
+from navzoo.agents.a3c.worker import learning_rate_at, log_std_boost_at, run_update, scale_action, value_loss_sum
 from navzoo.callbacks.curriculum import CurriculumCallback, LevelCurriculum
 from navzoo.zoo.train_a3c import build_a3c_agent
 
@@ -691,6 +692,80 @@ def test_mean_reg_is_a_gaussian_option():
     with pytest.raises(ValueError, match="distribution='gaussian'"):
         GRUA3C(functools.partial(counting_env), mean_reg=1e-3, distribution="beta")
     assert GRUA3C(functools.partial(counting_env), mean_reg=1e-3).hp["mean_reg"] == 1e-3
+
+
+def test_log_std_boost_falls_linearly_to_zero_at_its_episode():
+    hp = {"log_std_boost": 0.25, "log_std_boost_episodes": 1000}
+    assert [log_std_boost_at(hp, e) for e in (0, 500, 1000, 4000)] == [0.25, 0.125, 0.0, 0.0]
+    assert log_std_boost_at({}, 0) == 0.0 and log_std_boost_at({"log_std_boost": 0.0}, 10) == 0.0
+
+
+class _ActionRecorder(gym.Wrapper):
+    def __init__(self, env):
+        super().__init__(env)
+        self.actions = []
+
+    def step(self, action):
+        self.actions.append(float(np.asarray(action)[0]))
+        return self.env.step(action)
+
+
+def test_log_std_offset_widens_the_sampled_actions_by_its_exponential():
+    """With a zero mean the sampled action is std * noise, so the same noise draws with an
+    offset of 1 give actions e times as far from the mean."""
+    obs_space, act_space = spaces.Box(-10, 10, (1,), np.float32), spaces.Box(-1, 1, (1,), np.float32)
+    shared = ActorCritic(obs_space, act_space, recurrent=False, hidden_size=8, init_log_std=-3.0)
+    local = ActorCritic(obs_space, act_space, recurrent=False, hidden_size=8)
+    with torch.no_grad():
+        shared.mean.weight.zero_()
+        shared.mean.bias.zero_()
+    opt = torch.optim.SGD(shared.parameters(), lr=0.0)  # the weights stay, so both rollouts share the mean
+    actions = []
+    for offset in (0.0, 1.0):
+        env = _ActionRecorder(CountingEnv(terminate_at=None, truncate_at=None))
+        obs, _ = env.reset()
+        torch.manual_seed(3)
+        run_update(local, shared, opt, env, obs, local.initial_state(), HP, None, offset)
+        actions.append(np.array(env.actions))
+    assert np.abs(actions[1]).max() < 1.0  # inside the box: no clipping
+    np.testing.assert_allclose(actions[1], np.e * actions[0], rtol=1e-5)
+
+
+def test_worker_samples_with_the_boost_of_the_current_episode(monkeypatch):
+    """worker_main hands run_update the boost at the shared episode count of each update."""
+    seen = []
+    counters = {"steps": mp.Value("q", 0), "episodes": mp.Value("q", 0), "level": mp.Value("i", 1)}
+    stop = mp.Event()
+
+    def fake_update(local, shared, optimizer, env, obs, hidden, hp, info=None, log_std_offset=0.0):
+        seen.append(log_std_offset)
+        counters["episodes"].value += 250
+        if len(seen) == 5:
+            stop.set()
+        return obs, hidden, None, 1, 0.0, (0.0,) * 6, info
+
+    monkeypatch.setattr(a3c_worker, "run_update", fake_update)
+    monkeypatch.setattr(a3c_worker, "_quiet_child", lambda: None)
+    env = counting_env()
+    shared = ActorCritic(env.observation_space, env.action_space, recurrent=False, hidden_size=8)
+    optimizer = torch.optim.SGD(shared.parameters(), lr=0.0)
+    queue = mp.SimpleQueue()
+    hp = {**HP, "learning_rate": 0.0, "log_std_boost": 0.4, "log_std_boost_episodes": 1000}
+    a3c_worker.worker_main(0, {"factory": counting_env}, {"recurrent": False, "hidden_size": 8}, hp, shared,
+                           optimizer, counters, stop, queue)
+    assert queue.empty(), queue.get()  # no worker error
+    np.testing.assert_allclose(seen, [0.4, 0.3, 0.2, 0.1, 0.0])
+
+
+def test_log_std_boost_is_a_gaussian_option_with_an_end():
+    with pytest.raises(ValueError, match="log_std_boost=-0.1"):
+        GRUA3C(functools.partial(counting_env), log_std_boost=-0.1, log_std_boost_episodes=10)
+    with pytest.raises(ValueError, match="distribution='gaussian'"):
+        GRUA3C(functools.partial(counting_env), log_std_boost=0.25, log_std_boost_episodes=10, distribution="beta")
+    with pytest.raises(ValueError, match="log_std_boost_episodes=0"):
+        GRUA3C(functools.partial(counting_env), log_std_boost=0.25)
+    agent = GRUA3C(functools.partial(counting_env), log_std_boost=0.25, log_std_boost_episodes=3000)
+    assert (agent.hp["log_std_boost"], agent.hp["log_std_boost_episodes"]) == (0.25, 3000)
 
 
 def test_sigterm_stops_the_workers_too(tmp_path):

@@ -110,7 +110,7 @@ class GRUA3C:
                  depth_prediction: int = 0, depth_coef: float = 1.0, mean_reg: float = 0.0,
                  layer_norm: bool = False, mover_prediction: int = 0, mover_coef: float = 1.0,
                  mover_columns: int = 0, mover_columns_coef: float = 1.0, weight_averaging: float = 0.0,
-                 privileged_critic: int = 0,
+                 privileged_critic: int = 0, log_std_boost: float = 0.0, log_std_boost_episodes: int = 0,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
                  eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100):
@@ -146,6 +146,14 @@ class GRUA3C:
         if mean_reg > 0 and distribution != "gaussian":
             raise ValueError(f"mean_reg={mean_reg!r} needs distribution='gaussian' (it penalises the tanh mean's "
                              f"pre-activation), got distribution={distribution!r}")
+        if not log_std_boost >= 0:
+            raise ValueError(f"log_std_boost={log_std_boost!r} must be >= 0")
+        if log_std_boost > 0 and distribution != "gaussian":
+            raise ValueError(f"log_std_boost={log_std_boost!r} needs distribution='gaussian' (it raises the "
+                             f"Gaussian's log-std), got distribution={distribution!r}")
+        if log_std_boost > 0 and not log_std_boost_episodes >= 1:
+            raise ValueError(f"log_std_boost_episodes={log_std_boost_episodes!r} must be >= 1 with "
+                             f"log_std_boost={log_std_boost!r} (the episode at which the boost reaches 0)")
         self.env_spec = _env_spec(env)
         probe = make_env(self.env_spec)
         self.observation_space, self.action_space = probe.observation_space, probe.action_space
@@ -162,7 +170,8 @@ class GRUA3C:
                    "lr_final": float(lr_final), "gae_lambda": float(gae_lambda), "value_loss": str(value_loss),
                    "depth_coef": float(depth_coef), "mean_reg": float(mean_reg),
                    "mover_coef": float(mover_coef), "mover_columns_coef": float(mover_columns_coef),
-                   "weight_averaging": float(weight_averaging), "seed": int(seed)}
+                   "weight_averaging": float(weight_averaging), "log_std_boost": float(log_std_boost),
+                   "log_std_boost_episodes": int(log_std_boost_episodes), "seed": int(seed)}
         self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
         self.curriculum = curriculum
         self.level = level if curriculum is None else curriculum.level

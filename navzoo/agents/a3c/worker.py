@@ -59,7 +59,7 @@ from navzoo.callbacks.curriculum import rehearsal_level
 from navzoo.callbacks.milestones import play_episodes
 
 __all__ = ["make_env", "worker_main", "evaluator_main", "run_update", "set_env_level", "scale_action",
-           "evaluate_policy", "learning_rate_at", "LR_SCHEDULES", "VALUE_LOSSES", "value_loss_sum"]
+           "evaluate_policy", "learning_rate_at", "log_std_boost_at", "LR_SCHEDULES", "VALUE_LOSSES", "value_loss_sum"]
 
 LR_SCHEDULES = ("constant", "linear")
 
@@ -81,6 +81,22 @@ def learning_rate_at(hp: dict, episodes: int, steps: int) -> float:
     done = episodes if unit == "episodes" else steps
     final = float(hp.get("lr_final", 0.0))
     return final + (lr - final) * max(0.0, 1.0 - done / max(int(total), 1))
+
+
+def log_std_boost_at(hp: dict, episodes: int) -> float:
+    """The extra exploration log-std added to the Gaussian policy's learned one after
+    ``episodes`` of the run: ``hp["log_std_boost"]`` at the start, falling linearly to 0 at
+    ``hp["log_std_boost_episodes"]`` and 0 from there on (0 throughout without a boost).
+
+    The learned log-std moves little over a 5,000-episode run (entropy per step 1.84 ->
+    1.60), so its start value fixes the exploration of a whole run; this schedules it
+    instead: a noisier start that ends at the learned value. It changes the sampled actions
+    and their log-probabilities only; the deterministic (evaluation) action is the mean.
+    """
+    boost = float(hp.get("log_std_boost", 0.0))
+    if not boost:
+        return 0.0
+    return boost * max(0.0, 1.0 - episodes / max(int(hp["log_std_boost_episodes"]), 1))
 
 
 def scale_action(space, action: torch.Tensor) -> np.ndarray:
@@ -148,9 +164,10 @@ def _critic_movers(local: ActorCritic, info: dict | None):
 
 
 def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hidden, hp: dict,
-               info: dict | None = None):
+               info: dict | None = None, log_std_offset: float = 0.0):
     """One n-step rollout and update from ``obs`` (and the ``info`` that came with it, read
-    only by a ``privileged_critic``).
+    only by a ``privileged_critic``); ``log_std_offset`` is added to a Gaussian policy's
+    log-std for this rollout's samples (:func:`log_std_boost_at`).
 
     Returns (obs, hidden, finished-episode info or None, steps, reward sum, (policy loss,
     value loss, mean entropy, mean auxiliary depth loss, mean auxiliary mover loss, mean
@@ -175,6 +192,8 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
         a, b, value, hidden, features = local.forward_features(image, vector, hidden, critic_movers)
         if mean_reg:
             mean_penalties.append(local.mean(features).pow(2).sum())
+        if log_std_offset:
+            b = b + log_std_offset
         dist = local.action_distribution(a, b)
         action = dist.sample()
         log_probs.append(dist.log_prob(action).sum())
@@ -273,8 +292,9 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
             lr = learning_rate_at(hp, counters["episodes"].value, counters["steps"].value)
             for group in optimizer.param_groups:  # this process's view; the moments stay shared
                 group["lr"] = lr
+            offset = log_std_boost_at(hp, counters["episodes"].value)
             obs, hidden, done, n, reward, losses, info = run_update(local, shared, optimizer, env, obs, hidden, hp,
-                                                                    info)
+                                                                    info, offset)
             with counters["steps"].get_lock():
                 counters["steps"].value += n
             ep_len += n

@@ -31,6 +31,8 @@ model:
   privileged_critic: 0    # k > 0: the critic (only) also reads the first k movers' true state (env info['movers'])
   weight_averaging: 0.0   # beta > 0: also evaluate an EMA of the weights, one step per episode (horizon ~1/(1-beta))
   mean_reg: 0.0           # > 0: penalty on the Gaussian mean's pre-tanh activation (SAC's 1e-3), against saturation
+  log_std_boost: 0.0      # > 0: extra exploration log-std at the start, falling linearly to 0 at
+  log_std_boost_episodes: 0 # this episode (the learned log-std hardly moves by itself)
   checkpoint_every: 250   # episodes
 curriculum: null          # e.g. {levels: [1, 2, 3, 4], promote: 0.75, demote: null, window: 100}
 evaluation:               # the evaluator process: deterministic episodes on this level at each milestone
