@@ -90,7 +90,9 @@ def log_std_boost_at(hp: dict, episodes: int) -> float:
 
     The learned log-std moves little over a 5,000-episode run (entropy per step 1.84 ->
     1.60), so its start value fixes the exploration of a whole run; this schedules it
-    instead: a noisier start that ends at the learned value. It changes the sampled actions
+    instead: a noisier start that ends at the learned value (measured on QuadDepthAvoid: the
+    learned log-std shrinks under the boost, so the noise after it is lower than without;
+    ``quad_experiments.md``, ``_mpred_boost``). It changes the sampled actions
     and their log-probabilities only; the deterministic (evaluation) action is the mean.
     """
     boost = float(hp.get("log_std_boost", 0.0))
