@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import multiprocessing as mp
 import signal
 import subprocess
@@ -22,7 +23,14 @@ from navzoo.agents.a3c.agent import A3C, GRUA3C, WorkerError
 from navzoo.agents.a3c.model import ActorCritic, BoxBeta, observation_layout, to_tensor
 from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages, n_step_returns
 from navzoo.agents.a3c.shared_adam import SharedAdam
-from navzoo.agents.a3c.worker import learning_rate_at, log_std_boost_at, run_update, scale_action, value_loss_sum
+from navzoo.agents.a3c.worker import (
+    exploration_log_std_at,
+    learning_rate_at,
+    log_std_boost_at,
+    run_update,
+    scale_action,
+    value_loss_sum,
+)
 from navzoo.callbacks.curriculum import CurriculumCallback, LevelCurriculum
 from navzoo.zoo.train_a3c import build_a3c_agent
 
@@ -737,8 +745,10 @@ def test_worker_samples_with_the_boost_of_the_current_episode(monkeypatch):
     counters = {"steps": mp.Value("q", 0), "episodes": mp.Value("q", 0), "level": mp.Value("i", 1)}
     stop = mp.Event()
 
-    def fake_update(local, shared, optimizer, env, obs, hidden, hp, info=None, log_std_offset=0.0):
+    def fake_update(local, shared, optimizer, env, obs, hidden, hp, info=None, log_std_offset=0.0,
+                    fixed_log_std=None):
         seen.append(log_std_offset)
+        assert fixed_log_std is None  # no exploration_std: the learned log-std
         counters["episodes"].value += 250
         if len(seen) == 5:
             stop.set()
@@ -766,6 +776,93 @@ def test_log_std_boost_is_a_gaussian_option_with_an_end():
         GRUA3C(functools.partial(counting_env), log_std_boost=0.25)
     agent = GRUA3C(functools.partial(counting_env), log_std_boost=0.25, log_std_boost_episodes=3000)
     assert (agent.hp["log_std_boost"], agent.hp["log_std_boost_episodes"]) == (0.25, 3000)
+
+
+def test_exploration_std_falls_linearly_in_std_over_the_budget():
+    hp = {"exploration_std": 0.6, "exploration_std_final": 0.4, "budget": ("episodes", 1000)}
+    stds = [math.exp(exploration_log_std_at(hp, e, 10**9)) for e in (0, 500, 1000, 4000)]
+    np.testing.assert_allclose(stds, [0.6, 0.5, 0.4, 0.4])
+    by_steps = {**hp, "budget": ("steps", 100)}
+    assert math.exp(exploration_log_std_at(by_steps, 10**9, 25)) == pytest.approx(0.55)
+    constant = {"exploration_std": 0.3, "budget": ("episodes", 10)}
+    assert math.exp(exploration_log_std_at(constant, 7, 0)) == pytest.approx(0.3)
+    assert exploration_log_std_at({}, 0, 0) is None
+    assert exploration_log_std_at({"exploration_std": 0.0, "budget": ("episodes", 10)}, 0, 0) is None
+
+
+def test_fixed_log_std_replaces_the_learned_one_and_takes_no_gradient():
+    """With a zero mean the sampled action is std * noise: a fixed log-std of log(0.5) gives
+    half the noise draws, whatever the learned log-std, and the learned log-std gets no
+    gradient (the policy gradient and entropy bonus cannot move the schedule)."""
+    obs_space, act_space = spaces.Box(-10, 10, (1,), np.float32), spaces.Box(-1, 1, (1,), np.float32)
+    shared = ActorCritic(obs_space, act_space, recurrent=False, hidden_size=8, init_log_std=-3.0)
+    local = ActorCritic(obs_space, act_space, recurrent=False, hidden_size=8)
+    with torch.no_grad():
+        shared.mean.weight.zero_()
+        shared.mean.bias.zero_()
+    opt = torch.optim.SGD(shared.parameters(), lr=0.0)
+    actions = []
+    for fixed in (None, math.log(0.5)):
+        env = _ActionRecorder(CountingEnv(terminate_at=None, truncate_at=None))
+        obs, _ = env.reset()
+        torch.manual_seed(3)
+        grads = []
+        original_step = opt.step
+
+        def step_and_record(grads=grads, original_step=original_step):
+            grads.append(shared.log_std.grad)
+            original_step()
+
+        opt.step = step_and_record
+        run_update(local, shared, opt, env, obs, local.initial_state(), HP, None, 0.0, fixed_log_std=fixed)
+        opt.step = original_step
+        actions.append((np.array(env.actions), grads[0]))
+    (learned, learned_grad), (halved, fixed_grad) = actions
+    np.testing.assert_allclose(halved, learned * 0.5 / math.exp(-3.0), rtol=1e-5)
+    assert learned_grad is not None and fixed_grad is None
+
+
+def test_worker_samples_with_the_fixed_std_of_the_current_episode(monkeypatch):
+    """worker_main hands run_update the scheduled log-std at the shared episode count."""
+    seen = []
+    counters = {"steps": mp.Value("q", 0), "episodes": mp.Value("q", 0), "level": mp.Value("i", 1)}
+    stop = mp.Event()
+
+    def fake_update(local, shared, optimizer, env, obs, hidden, hp, info=None, log_std_offset=0.0,
+                    fixed_log_std=None):
+        seen.append(fixed_log_std)
+        counters["episodes"].value += 250
+        if len(seen) == 5:
+            stop.set()
+        return obs, hidden, None, 1, 0.0, (0.0,) * 6, info
+
+    monkeypatch.setattr(a3c_worker, "run_update", fake_update)
+    monkeypatch.setattr(a3c_worker, "_quiet_child", lambda: None)
+    env = counting_env()
+    shared = ActorCritic(env.observation_space, env.action_space, recurrent=False, hidden_size=8)
+    optimizer = torch.optim.SGD(shared.parameters(), lr=0.0)
+    queue = mp.SimpleQueue()
+    hp = {**HP, "learning_rate": 0.0, "exploration_std": 0.6, "exploration_std_final": 0.2,
+          "budget": ("episodes", 1000)}
+    a3c_worker.worker_main(0, {"factory": counting_env}, {"recurrent": False, "hidden_size": 8}, hp, shared,
+                           optimizer, counters, stop, queue)
+    assert queue.empty(), queue.get()  # no worker error
+    np.testing.assert_allclose(np.exp(seen), [0.6, 0.5, 0.4, 0.3, 0.2])
+
+
+def test_exploration_std_is_a_gaussian_option_that_excludes_the_boost():
+    with pytest.raises(ValueError, match="exploration_std=-0.1"):
+        GRUA3C(functools.partial(counting_env), exploration_std=-0.1)
+    with pytest.raises(ValueError, match="distribution='gaussian'"):
+        GRUA3C(functools.partial(counting_env), exploration_std=0.5, distribution="beta")
+    with pytest.raises(ValueError, match="log_std_boost=0.25"):
+        GRUA3C(functools.partial(counting_env), exploration_std=0.5, log_std_boost=0.25, log_std_boost_episodes=10)
+    with pytest.raises(ValueError, match="exploration_std_final=0.0"):
+        GRUA3C(functools.partial(counting_env), exploration_std=0.5, exploration_std_final=0.0)
+    with pytest.raises(ValueError, match="exploration_std_final=0.3"):
+        GRUA3C(functools.partial(counting_env), exploration_std_final=0.3)
+    agent = GRUA3C(functools.partial(counting_env), exploration_std=0.61, exploration_std_final=0.37)
+    assert (agent.hp["exploration_std"], agent.hp["exploration_std_final"]) == (0.61, 0.37)
 
 
 def test_sigterm_stops_the_workers_too(tmp_path):

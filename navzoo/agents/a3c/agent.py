@@ -111,6 +111,7 @@ class GRUA3C:
                  layer_norm: bool = False, mover_prediction: int = 0, mover_coef: float = 1.0,
                  mover_columns: int = 0, mover_columns_coef: float = 1.0, weight_averaging: float = 0.0,
                  privileged_critic: int = 0, log_std_boost: float = 0.0, log_std_boost_episodes: int = 0,
+                 exploration_std: float = 0.0, exploration_std_final: float | None = None,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
                  eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100):
@@ -154,6 +155,17 @@ class GRUA3C:
         if log_std_boost > 0 and not log_std_boost_episodes >= 1:
             raise ValueError(f"log_std_boost_episodes={log_std_boost_episodes!r} must be >= 1 with "
                              f"log_std_boost={log_std_boost!r} (the episode at which the boost reaches 0)")
+        if not exploration_std >= 0:
+            raise ValueError(f"exploration_std={exploration_std!r} must be >= 0 (0: the learned log-std)")
+        if exploration_std > 0 and distribution != "gaussian":
+            raise ValueError(f"exploration_std={exploration_std!r} needs distribution='gaussian' (it fixes the "
+                             f"Gaussian's std), got distribution={distribution!r}")
+        if exploration_std > 0 and log_std_boost > 0:
+            raise ValueError(f"exploration_std={exploration_std!r} replaces the learned log-std, so "
+                             f"log_std_boost={log_std_boost!r} would have no effect: set one of them")
+        if exploration_std_final is not None and not (exploration_std > 0 and exploration_std_final > 0):
+            raise ValueError(f"exploration_std_final={exploration_std_final!r} must be positive and needs "
+                             f"exploration_std > 0 (got {exploration_std!r})")
         self.env_spec = _env_spec(env)
         probe = make_env(self.env_spec)
         self.observation_space, self.action_space = probe.observation_space, probe.action_space
@@ -171,7 +183,10 @@ class GRUA3C:
                    "depth_coef": float(depth_coef), "mean_reg": float(mean_reg),
                    "mover_coef": float(mover_coef), "mover_columns_coef": float(mover_columns_coef),
                    "weight_averaging": float(weight_averaging), "log_std_boost": float(log_std_boost),
-                   "log_std_boost_episodes": int(log_std_boost_episodes), "seed": int(seed)}
+                   "log_std_boost_episodes": int(log_std_boost_episodes),
+                   "exploration_std": float(exploration_std),
+                   "exploration_std_final": None if exploration_std_final is None else float(exploration_std_final),
+                   "seed": int(seed)}
         self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
         self.curriculum = curriculum
         self.level = level if curriculum is None else curriculum.level

@@ -45,6 +45,7 @@ died without stopping it (e.g. SIGKILL) notices at its next rollout and exits.
 
 from __future__ import annotations
 
+import math
 import multiprocessing as mp
 import signal
 import time
@@ -59,7 +60,8 @@ from navzoo.callbacks.curriculum import rehearsal_level
 from navzoo.callbacks.milestones import play_episodes
 
 __all__ = ["make_env", "worker_main", "evaluator_main", "run_update", "set_env_level", "scale_action",
-           "evaluate_policy", "learning_rate_at", "log_std_boost_at", "LR_SCHEDULES", "VALUE_LOSSES", "value_loss_sum"]
+           "evaluate_policy", "learning_rate_at", "log_std_boost_at",
+           "exploration_log_std_at", "LR_SCHEDULES", "VALUE_LOSSES", "value_loss_sum"]
 
 LR_SCHEDULES = ("constant", "linear")
 
@@ -99,6 +101,28 @@ def log_std_boost_at(hp: dict, episodes: int) -> float:
     if not boost:
         return 0.0
     return boost * max(0.0, 1.0 - episodes / max(int(hp["log_std_boost_episodes"]), 1))
+
+
+def exploration_log_std_at(hp: dict, episodes: int, steps: int) -> float | None:
+    """The fixed log-std of the sampled actions after ``episodes`` / ``steps`` of the run, or
+    None where the policy's learned log-std is used (``hp["exploration_std"]`` 0 or absent).
+
+    The std (not its log) falls linearly from ``hp["exploration_std"]`` at the start to
+    ``hp["exploration_std_final"]`` (default: the same, a constant std) over the run's budget
+    ``hp["budget"]``, on the same clock as :func:`learning_rate_at`, and stays there past it.
+    Unlike :func:`log_std_boost_at`, which adds to the learned log-std, this replaces it, so
+    the policy gradient and the entropy bonus cannot undo the schedule (on QuadDepthAvoid the
+    learned log-std shrank under a boost: ``quad_experiments.md``, ``_mpred_boost``). The
+    deterministic (evaluation) action is the mean, unaffected.
+    """
+    start = float(hp.get("exploration_std", 0.0) or 0.0)
+    if not start:
+        return None
+    final = hp.get("exploration_std_final")
+    final = start if final is None else float(final)
+    unit, total = hp["budget"]
+    done = episodes if unit == "episodes" else steps
+    return math.log(final + (start - final) * max(0.0, 1.0 - done / max(int(total), 1)))
 
 
 def scale_action(space, action: torch.Tensor) -> np.ndarray:
@@ -166,10 +190,12 @@ def _critic_movers(local: ActorCritic, info: dict | None):
 
 
 def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hidden, hp: dict,
-               info: dict | None = None, log_std_offset: float = 0.0):
+               info: dict | None = None, log_std_offset: float = 0.0, fixed_log_std: float | None = None):
     """One n-step rollout and update from ``obs`` (and the ``info`` that came with it, read
     only by a ``privileged_critic``); ``log_std_offset`` is added to a Gaussian policy's
-    log-std for this rollout's samples (:func:`log_std_boost_at`).
+    log-std for this rollout's samples (:func:`log_std_boost_at`); ``fixed_log_std``, where
+    given, replaces it (:func:`exploration_log_std_at`; the learned log-std then gets no
+    gradient).
 
     Returns (obs, hidden, finished-episode info or None, steps, reward sum, (policy loss,
     value loss, mean entropy, mean auxiliary depth loss, mean auxiliary mover loss, mean
@@ -194,7 +220,9 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
         a, b, value, hidden, features = local.forward_features(image, vector, hidden, critic_movers)
         if mean_reg:
             mean_penalties.append(local.mean(features).pow(2).sum())
-        if log_std_offset:
+        if fixed_log_std is not None:
+            b = torch.full_like(b, fixed_log_std)
+        elif log_std_offset:
             b = b + log_std_offset
         dist = local.action_distribution(a, b)
         action = dist.sample()
@@ -295,8 +323,9 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
             for group in optimizer.param_groups:  # this process's view; the moments stay shared
                 group["lr"] = lr
             offset = log_std_boost_at(hp, counters["episodes"].value)
+            fixed = exploration_log_std_at(hp, counters["episodes"].value, counters["steps"].value)
             obs, hidden, done, n, reward, losses, info = run_update(local, shared, optimizer, env, obs, hidden, hp,
-                                                                    info, offset)
+                                                                    info, offset, fixed_log_std=fixed)
             with counters["steps"].get_lock():
                 counters["steps"].value += n
             ep_len += n

@@ -32,7 +32,9 @@ model:
   weight_averaging: 0.0   # beta > 0: also evaluate an EMA of the weights, one step per episode (horizon ~1/(1-beta))
   mean_reg: 0.0           # > 0: penalty on the Gaussian mean's pre-tanh activation (SAC's 1e-3), against saturation
   log_std_boost: 0.0      # > 0: extra exploration log-std at the start, falling linearly to 0 at
-  log_std_boost_episodes: 0 # this episode (the learned log-std hardly moves by itself)
+  log_std_boost_episodes: 0 # this episode (the learned log-std moves little by itself)
+  exploration_std: 0.0    # > 0: a fixed std replaces the learned one, falling linearly to
+  exploration_std_final: null # this over the budget (null: constant); the learned log-std is unused
   checkpoint_every: 250   # episodes
 curriculum: null          # e.g. {levels: [1, 2, 3, 4], promote: 0.75, demote: null, window: 100}
 evaluation:               # the evaluator process: deterministic episodes on this level at each milestone
