@@ -11,7 +11,9 @@
 # deterministic mean: _mpred's learned std only drifts to ~0.54 by 5,000 (entropy 1.60-1.62 per
 # step), while _mpred_std's 0.37 throughout lost the static obstacles (0.42), so low noise is
 # tried only late. The end value is _mpred_std's, not tuned. Nothing else changes. Seeds fixed
-# before any run: 0 and 1 (one per core); all that finish are reported.
+# before any run: 0 and 1 (one per core); seeds 2 and 3 added after seeds 0 and 1's 3,000
+# evaluations and before their 4,000 ones existed, to run as soon as 0 and 1 finish (the
+# session clock leaves room for them); all that finish are reported.
 defaults:
   - quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred
 name: quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_fstd
