@@ -739,16 +739,16 @@ def test_log_std_offset_widens_the_sampled_actions_by_its_exponential():
     np.testing.assert_allclose(actions[1], np.e * actions[0], rtol=1e-5)
 
 
-def test_worker_samples_with_the_boost_of_the_current_episode(monkeypatch):
-    """worker_main hands run_update the boost at the shared episode count of each update."""
+def _worker_update_arguments(monkeypatch, hp: dict) -> list[tuple[float, float | None]]:
+    """(log_std_offset, fixed_log_std) that worker_main hands run_update on five updates,
+    the shared episode count rising by 250 after each."""
     seen = []
     counters = {"steps": mp.Value("q", 0), "episodes": mp.Value("q", 0), "level": mp.Value("i", 1)}
     stop = mp.Event()
 
     def fake_update(local, shared, optimizer, env, obs, hidden, hp, info=None, log_std_offset=0.0,
                     fixed_log_std=None):
-        seen.append(log_std_offset)
-        assert fixed_log_std is None  # no exploration_std: the learned log-std
+        seen.append((log_std_offset, fixed_log_std))
         counters["episodes"].value += 250
         if len(seen) == 5:
             stop.set()
@@ -760,11 +760,18 @@ def test_worker_samples_with_the_boost_of_the_current_episode(monkeypatch):
     shared = ActorCritic(env.observation_space, env.action_space, recurrent=False, hidden_size=8)
     optimizer = torch.optim.SGD(shared.parameters(), lr=0.0)
     queue = mp.SimpleQueue()
-    hp = {**HP, "learning_rate": 0.0, "log_std_boost": 0.4, "log_std_boost_episodes": 1000}
-    a3c_worker.worker_main(0, {"factory": counting_env}, {"recurrent": False, "hidden_size": 8}, hp, shared,
-                           optimizer, counters, stop, queue)
+    a3c_worker.worker_main(0, {"factory": counting_env}, {"recurrent": False, "hidden_size": 8},
+                           {**HP, "learning_rate": 0.0, **hp}, shared, optimizer, counters, stop, queue)
     assert queue.empty(), queue.get()  # no worker error
-    np.testing.assert_allclose(seen, [0.4, 0.3, 0.2, 0.1, 0.0])
+    return seen
+
+
+def test_worker_samples_with_the_boost_of_the_current_episode(monkeypatch):
+    """worker_main hands run_update the boost at the shared episode count of each update."""
+    seen = _worker_update_arguments(monkeypatch, {"log_std_boost": 0.4, "log_std_boost_episodes": 1000})
+    offsets, fixed = zip(*seen)
+    assert fixed == (None,) * 5  # no exploration_std: the learned log-std
+    np.testing.assert_allclose(offsets, [0.4, 0.3, 0.2, 0.1, 0.0])
 
 
 def test_log_std_boost_is_a_gaussian_option_with_an_end():
@@ -824,30 +831,11 @@ def test_fixed_log_std_replaces_the_learned_one_and_takes_no_gradient():
 
 def test_worker_samples_with_the_fixed_std_of_the_current_episode(monkeypatch):
     """worker_main hands run_update the scheduled log-std at the shared episode count."""
-    seen = []
-    counters = {"steps": mp.Value("q", 0), "episodes": mp.Value("q", 0), "level": mp.Value("i", 1)}
-    stop = mp.Event()
-
-    def fake_update(local, shared, optimizer, env, obs, hidden, hp, info=None, log_std_offset=0.0,
-                    fixed_log_std=None):
-        seen.append(fixed_log_std)
-        counters["episodes"].value += 250
-        if len(seen) == 5:
-            stop.set()
-        return obs, hidden, None, 1, 0.0, (0.0,) * 6, info
-
-    monkeypatch.setattr(a3c_worker, "run_update", fake_update)
-    monkeypatch.setattr(a3c_worker, "_quiet_child", lambda: None)
-    env = counting_env()
-    shared = ActorCritic(env.observation_space, env.action_space, recurrent=False, hidden_size=8)
-    optimizer = torch.optim.SGD(shared.parameters(), lr=0.0)
-    queue = mp.SimpleQueue()
-    hp = {**HP, "learning_rate": 0.0, "exploration_std": 0.6, "exploration_std_final": 0.2,
-          "budget": ("episodes", 1000)}
-    a3c_worker.worker_main(0, {"factory": counting_env}, {"recurrent": False, "hidden_size": 8}, hp, shared,
-                           optimizer, counters, stop, queue)
-    assert queue.empty(), queue.get()  # no worker error
-    np.testing.assert_allclose(np.exp(seen), [0.6, 0.5, 0.4, 0.3, 0.2])
+    seen = _worker_update_arguments(monkeypatch, {"exploration_std": 0.6, "exploration_std_final": 0.2,
+                                                  "budget": ("episodes", 1000)})
+    offsets, fixed = zip(*seen)
+    assert offsets == (0.0,) * 5  # no boost
+    np.testing.assert_allclose(np.exp(fixed), [0.6, 0.5, 0.4, 0.3, 0.2])
 
 
 def test_exploration_std_is_a_gaussian_option_that_excludes_the_boost():

@@ -79,10 +79,16 @@ def learning_rate_at(hp: dict, episodes: int, steps: int) -> float:
         return lr
     if schedule != "linear":
         raise ValueError(f"lr_schedule={schedule!r} must be one of {list(LR_SCHEDULES)}")
+    final = float(hp.get("lr_final", 0.0))
+    return final + (lr - final) * _budget_left(hp, episodes, steps)
+
+
+def _budget_left(hp: dict, episodes: int, steps: int) -> float:
+    """The fraction of the run's budget ``hp["budget"] = ("episodes" | "steps", total)`` still
+    to go after ``episodes`` / ``steps``: 1 at the start, 0 at the end and past it."""
     unit, total = hp["budget"]
     done = episodes if unit == "episodes" else steps
-    final = float(hp.get("lr_final", 0.0))
-    return final + (lr - final) * max(0.0, 1.0 - done / max(int(total), 1))
+    return max(0.0, 1.0 - done / max(int(total), 1))
 
 
 def log_std_boost_at(hp: dict, episodes: int) -> float:
@@ -120,9 +126,7 @@ def exploration_log_std_at(hp: dict, episodes: int, steps: int) -> float | None:
         return None
     final = hp.get("exploration_std_final")
     final = start if final is None else float(final)
-    unit, total = hp["budget"]
-    done = episodes if unit == "episodes" else steps
-    return math.log(final + (start - final) * max(0.0, 1.0 - done / max(int(total), 1)))
+    return math.log(final + (start - final) * _budget_left(hp, episodes, steps))
 
 
 def scale_action(space, action: torch.Tensor) -> np.ndarray:
