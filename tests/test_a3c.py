@@ -718,16 +718,22 @@ class _ActionRecorder(gym.Wrapper):
         return self.env.step(action)
 
 
-def test_log_std_offset_widens_the_sampled_actions_by_its_exponential():
-    """With a zero mean the sampled action is std * noise, so the same noise draws with an
-    offset of 1 give actions e times as far from the mean."""
+def _zero_mean_models():
+    """(local, shared, optimiser) for a 1-D Gaussian policy whose mean is 0 and learned log-std
+    -3, with a zero learning rate: the weights stay, so successive rollouts share the mean."""
     obs_space, act_space = spaces.Box(-10, 10, (1,), np.float32), spaces.Box(-1, 1, (1,), np.float32)
     shared = ActorCritic(obs_space, act_space, recurrent=False, hidden_size=8, init_log_std=-3.0)
     local = ActorCritic(obs_space, act_space, recurrent=False, hidden_size=8)
     with torch.no_grad():
         shared.mean.weight.zero_()
         shared.mean.bias.zero_()
-    opt = torch.optim.SGD(shared.parameters(), lr=0.0)  # the weights stay, so both rollouts share the mean
+    return local, shared, torch.optim.SGD(shared.parameters(), lr=0.0)
+
+
+def test_log_std_offset_widens_the_sampled_actions_by_its_exponential():
+    """With a zero mean the sampled action is std * noise, so the same noise draws with an
+    offset of 1 give actions e times as far from the mean."""
+    local, shared, opt = _zero_mean_models()
     actions = []
     for offset in (0.0, 1.0):
         env = _ActionRecorder(CountingEnv(terminate_at=None, truncate_at=None))
@@ -801,13 +807,7 @@ def test_fixed_log_std_replaces_the_learned_one_and_takes_no_gradient():
     """With a zero mean the sampled action is std * noise: a fixed log-std of log(0.5) gives
     half the noise draws, whatever the learned log-std, and the learned log-std gets no
     gradient (the policy gradient and entropy bonus cannot move the schedule)."""
-    obs_space, act_space = spaces.Box(-10, 10, (1,), np.float32), spaces.Box(-1, 1, (1,), np.float32)
-    shared = ActorCritic(obs_space, act_space, recurrent=False, hidden_size=8, init_log_std=-3.0)
-    local = ActorCritic(obs_space, act_space, recurrent=False, hidden_size=8)
-    with torch.no_grad():
-        shared.mean.weight.zero_()
-        shared.mean.bias.zero_()
-    opt = torch.optim.SGD(shared.parameters(), lr=0.0)
+    local, shared, opt = _zero_mean_models()
     actions = []
     for fixed in (None, math.log(0.5)):
         env = _ActionRecorder(CountingEnv(terminate_at=None, truncate_at=None))
