@@ -10,6 +10,10 @@
 # had demotion, whose collapses decided it, so the floor alone is untested. 1e-4 is the
 # paper's constant rate, not tuned. Seeds 0-3 fixed before any run (this commit): 0 and
 # 1 first, one per core, then 2 and 3 each when the run on its core ends.
+# Seeds 0-3 pooled 0.715 at 5,000 (143 of 200; _mpred's same seeds 0.69), just under
+# 0.72, so seeds 4-9 were fixed after those four results and before any of their runs,
+# to compare with _mpred over the same ten seeds; the column's verdict is its ten-seed
+# pool, whatever it is, with no further seeds added on its result.
 defaults:
   - quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred
 name: quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_lrf
