@@ -2,9 +2,9 @@
 # quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred (the best column) with the linear learning-rate
 # schedule ending at 1e-4, half its start, instead of 0 (lr_final: 1e-4). Why: _mpred's
 # pooled level-4 success was still rising by about 0.10 per 1,000 episodes from 4,000 to
-# 5,000 (0.58 -> 0.68 over ten seeds) while its rate fell from 4e-5 to 0, and every
-# variant since has flattened in the same stretch (_mpred_fstd: 0.62 -> 0.63), so the
-# annealed rate may be what ends the level-4 learning. The weight average (0.995, in
+# 5,000 (0.58 -> 0.68 over ten seeds) while its rate fell from 4e-5 to 0, and the three
+# noise variants since moved by 0.03 at most in that stretch (_mpred_fstd: 0.62 -> 0.63),
+# so the annealed rate may be what ends the level-4 learning. The weight average (0.995, in
 # _mpred) still gives an end-of-run smoothed policy, played at every milestone as the
 # ..._averaged column. The one earlier run with a floor (_f4_mreg_ln_demote_floor) also
 # had demotion, whose collapses decided it, so the floor alone is untested. 1e-4 is the
