@@ -276,6 +276,37 @@ def test_layer_norm_bounds_each_branch_and_round_trips(tmp_path):
     np.testing.assert_array_equal(other.predict(obs)[0], agent.predict(obs)[0])
 
 
+def test_a3c_encoder_keeps_the_nine_by_nine_grid_and_round_trips(tmp_path):
+    space, act = spaces.Dict({"depth": spaces.Box(0, 255, (4, 84, 84), np.uint8),
+                              "state": spaces.Box(-1, 1, (5,), np.float32)}), spaces.Box(-1, 1, (2,), np.float32)
+    torch.manual_seed(0)
+    default, a3c = (ActorCritic(space, act, hidden_size=16, layer_norm=True, encoder=e) for e in ("conv3", "a3c"))
+    # the default is the 3-conv encoder on a 4 x 4 grid; a3c: two convs (9 x 9 x 32) and a dense 256
+    assert [type(m).__name__ for m in default.conv] == ["Conv2d", "ReLU", "Conv2d", "ReLU", "Conv2d", "Flatten",
+                                                        "LayerNorm", "ReLU"]
+    assert default.conv[6].normalized_shape == (4 * 4 * 32,)
+    assert [type(m).__name__ for m in a3c.conv] == ["Conv2d", "ReLU", "Conv2d", "ReLU", "Flatten", "Linear",
+                                                    "LayerNorm", "ReLU"]
+    assert (a3c.conv[5].in_features, a3c.conv[5].out_features) == (9 * 9 * 32, 256)
+    assert a3c.core.input_size == 256 + 64 and default.core.input_size == 512 + 64
+    image, vector = to_tensor(a3c.layout, space.sample(), batched=False)
+    with torch.no_grad():
+        features = a3c.conv(image)
+        mean, log_std, value, hidden = a3c(image, vector, torch.zeros(1, 16))
+    assert features.shape == (1, 256) and bool((features >= 0).all())
+    assert mean.shape == (1, 2) and value.shape == (1,) and hidden.shape == (1, 16)
+    plain = ActorCritic(space, act, hidden_size=16, encoder="a3c")  # without the norm: Linear, then ReLU
+    assert [type(m).__name__ for m in plain.conv][-2:] == ["Linear", "ReLU"]
+    with pytest.raises(ValueError, match="encoder='vgg'"):
+        ActorCritic(space, act, encoder="vgg")
+    agent = GRUA3C("QuadDepthAvoid-v0", hidden_size=16, layer_norm=True, encoder="a3c", seed=1)
+    obs, _ = gym.make("QuadDepthAvoid-v0").reset(seed=0)
+    agent.save(tmp_path / "m.pt")
+    other = GRUA3C.load(tmp_path / "m.pt")
+    assert other.model.encoder == "a3c" and other.model_kwargs["encoder"] == "a3c"
+    np.testing.assert_array_equal(other.predict(obs)[0], agent.predict(obs)[0])
+
+
 def test_box_beta_density_moments_and_entropy():
     dist = BoxBeta(torch.tensor([2.0]), torch.tensor([3.0]))
     # by hand: Beta(2, 3) pdf at u = 0.25 is u (1 - u)^2 / B(2, 3) = 0.25 * 0.5625 * 12; x = 2u - 1 halves it

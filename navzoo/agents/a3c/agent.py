@@ -110,7 +110,8 @@ class GRUA3C:
                  depth_prediction: int = 0, depth_coef: float = 1.0, mean_reg: float = 0.0,
                  layer_norm: bool = False, mover_prediction: int = 0, mover_coef: float = 1.0,
                  mover_columns: int = 0, mover_columns_coef: float = 1.0, weight_averaging: float = 0.0,
-                 privileged_critic: int = 0, log_std_boost: float = 0.0, log_std_boost_episodes: int = 0,
+                 privileged_critic: int = 0, encoder: str = "conv3", log_std_boost: float = 0.0,
+                 log_std_boost_episodes: int = 0,
                  exploration_std: float = 0.0, exploration_std_final: float | None = None,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
@@ -175,7 +176,8 @@ class GRUA3C:
                              "separate_critic": bool(separate_critic), "normalize_vector": bool(normalize_vector),
                              "distribution": str(distribution), "depth_prediction": depth_prediction,
                              "layer_norm": bool(layer_norm), "mover_prediction": mover_prediction,
-                             "mover_columns": mover_columns, "privileged_critic": privileged_critic}
+                             "mover_columns": mover_columns, "privileged_critic": privileged_critic,
+                             "encoder": str(encoder)}
         self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
                    "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
                    "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule),

@@ -95,6 +95,16 @@ failed level-4 episodes, and a critic that cannot see where a mover is going can
 which states are about to end in a -200 hit, so the advantages of the actions that led
 there are noise; with the movers' state the critic can.
 
+``encoder="a3c"`` (ours for this env; the network of Mnih et al. 2016, "Asynchronous methods
+for deep reinforcement learning": conv 16 8x8 /4, conv 32 4x4 /2, dense 256, then the
+recurrent core) replaces the default encoder's third conv layer (32 3x3 /2) by a dense layer
+of 256 on the 9 x 9 x 32 grid of the second (LayerNorm, with ``layer_norm``, before its ReLU).
+Why: the default encoder ends on a 4 x 4 grid, so on the 84 x 84, 90 degree image each
+feature cell spans about 22 degrees before the GRU sees it, and the mover head trained on
+it locates movers sideways no better than a constant on one of six seeds
+(``benchmarks/quad_mover_probe.py``); the 9 x 9 grid keeps 10 degree cells, and the dense
+layer learns which of them to keep.
+
 Any env with a Box observation (a vector, or an image in channels-first layout) or a Dict
 of one image and one vector, and a Box action, fits. uint8 images are scaled by 1/255.
 """
@@ -107,11 +117,13 @@ from gymnasium import spaces
 from torch import nn
 from torch.distributions import Beta, Normal
 
-__all__ = ["ActorCritic", "BoxBeta", "DISTRIBUTIONS", "ObservationLayout", "depth_target", "mover_loss",
+__all__ = ["ActorCritic", "BoxBeta", "DISTRIBUTIONS", "ENCODERS", "ObservationLayout", "depth_target", "mover_loss",
            "mover_columns_loss",
            "observation_layout", "to_tensor"]
 
 DISTRIBUTIONS = ("gaussian", "beta")
+ENCODERS = ("conv3", "a3c")  # the image encoder: see the module docstring
+A3C_ENCODER_WIDTH = 256  # the dense layer of Mnih et al. (2016)'s encoder
 _BETA_START = 1.1  # alpha = beta at initialisation
 
 
@@ -234,20 +246,27 @@ class BoxBeta:
         return self.base.entropy() + np.log(2.0)
 
 
-def _trunk(layout: ObservationLayout, recurrent: bool, hidden_size: int, layer_norm: bool = False
-           ) -> tuple[nn.Module | None, nn.Module | None, nn.Module]:
+def _trunk(layout: ObservationLayout, recurrent: bool, hidden_size: int, layer_norm: bool = False,
+           encoder: str = "conv3") -> tuple[nn.Module | None, nn.Module | None, nn.Module]:
     """(conv encoder or None, state dense layer or None, GRU cell or dense core) for ``layout``;
-    ``layer_norm`` normalises each branch's output before its last ReLU."""
+    ``layer_norm`` normalises each branch's output before its last ReLU; ``encoder`` picks the
+    image encoder (:data:`ENCODERS`)."""
     features, conv, dense = 0, None, None
     if layout.image_key is not None:
         c, h, w = layout.image_shape
-        layers = [nn.Conv2d(c, 16, 8, stride=4), nn.ReLU(), nn.Conv2d(16, 32, 4, stride=2), nn.ReLU(),
-                  nn.Conv2d(32, 32, 3, stride=2)]
+        layers = [nn.Conv2d(c, 16, 8, stride=4), nn.ReLU(), nn.Conv2d(16, 32, 4, stride=2)]
+        if encoder == "conv3":
+            layers += [nn.ReLU(), nn.Conv2d(32, 32, 3, stride=2)]
         with torch.no_grad():
             n_conv = nn.Sequential(*layers, nn.Flatten())(torch.zeros(1, c, h, w)).shape[1]
-        # without layer_norm the original order (ReLU, then Flatten), so old checkpoints load
-        conv = nn.Sequential(*layers, nn.Flatten(), nn.LayerNorm(n_conv), nn.ReLU()) if layer_norm else \
-            nn.Sequential(*layers, nn.ReLU(), nn.Flatten())
+        if encoder == "a3c":  # Mnih et al. 2016: the conv grid flattened into a dense layer of 256
+            conv = nn.Sequential(*layers, nn.ReLU(), nn.Flatten(), nn.Linear(n_conv, A3C_ENCODER_WIDTH),
+                                 *([nn.LayerNorm(A3C_ENCODER_WIDTH)] if layer_norm else []), nn.ReLU())
+            n_conv = A3C_ENCODER_WIDTH
+        elif layer_norm:
+            conv = nn.Sequential(*layers, nn.Flatten(), nn.LayerNorm(n_conv), nn.ReLU())
+        else:  # the original order (ReLU, then Flatten), so old checkpoints load
+            conv = nn.Sequential(*layers, nn.ReLU(), nn.Flatten())
         features += n_conv
     if layout.vector_key is not None:
         dense = nn.Sequential(nn.Linear(layout.vector_size, 64), *([nn.LayerNorm(64)] if layer_norm else []),
@@ -275,10 +294,13 @@ class ActorCritic(nn.Module):
                  hidden_size: int = 256, init_log_std: float = -0.5, separate_critic: bool = False,
                  normalize_vector: bool = False, distribution: str = "gaussian", depth_prediction: int = 0,
                  layer_norm: bool = False, mover_prediction: int = 0, mover_columns: int = 0,
-                 privileged_critic: int = 0):
+                 privileged_critic: int = 0, encoder: str = "conv3"):
         super().__init__()
         if distribution not in DISTRIBUTIONS:
             raise ValueError(f"distribution={distribution!r} must be one of {list(DISTRIBUTIONS)}")
+        if encoder not in ENCODERS:
+            raise ValueError(f"encoder={encoder!r} must be one of {list(ENCODERS)}")
+        self.encoder = encoder
         self.distribution = distribution
         if not isinstance(action_space, spaces.Box) or len(action_space.shape) != 1:
             raise ValueError(f"action space {action_space} must be a 1-D Box")
@@ -298,7 +320,8 @@ class ActorCritic(nn.Module):
         # attribute names and registration order (conv, dense, core) kept from the shared-trunk
         # model, so its checkpoints, optimiser state included, still load
         for prefix in ("", "critic_") if self.separate_critic else ("",):
-            conv, dense, core = _trunk(self.layout, self.recurrent, self.hidden_size, self.layer_norm)
+            conv, dense, core = _trunk(self.layout, self.recurrent, self.hidden_size, self.layer_norm,
+                                       self.encoder)
             for name, module in (("conv", conv), ("dense", dense), ("core", core)):
                 if module is not None:
                     setattr(self, prefix + name, module)

@@ -29,6 +29,7 @@ model:
   mover_columns: 0        # p > 0: auxiliary head predicting the movers' share of each p-column strip (env info['mover_columns'])
   mover_columns_coef: 1.0 # weight of that head's squared error in the loss
   privileged_critic: 0    # k > 0: the critic (only) also reads the first k movers' true state (env info['movers'])
+  encoder: conv3          # or a3c: conv, conv, dense 256 (Mnih et al. 2016) in place of the third conv layer
   weight_averaging: 0.0   # beta > 0: also evaluate an EMA of the weights, one step per episode (horizon ~1/(1-beta))
   mean_reg: 0.0           # > 0: penalty on the Gaussian mean's pre-tanh activation (SAC's 1e-3), against saturation
   log_std_boost: 0.0      # > 0: extra exploration log-std at the start, falling linearly to 0 at
