@@ -12,6 +12,10 @@
 # first, one per core, then 2 and 3 each when the run on its core ends. Seeds 4-9 run only
 # if the four-seed pool at 5,000 reaches 0.76 (a clear lead on _mpred's 0.69 for the same
 # seeds); the column is reported whatever it shows.
+# Seeds 0 and 1 ended at 0.46 and 0.44 (_mpred's same seeds 0.70 and 0.80), so seeds 2 and 3
+# would need 1.07 each for the four seeds to reach 0.76: they were stopped at 77 and 367
+# episodes (checkpoints written; rerunning resumes them) and their cores given to the
+# ordering rows' added seeds.
 defaults:
   - quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred
 name: quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_a3cnet
