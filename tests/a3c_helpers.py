@@ -7,6 +7,16 @@ import numpy as np
 from gymnasium import spaces
 
 
+class RecordingOptimizer:
+    """Stands in for the shared Adam: records the gradients handed to the shared parameters."""
+
+    def __init__(self, params):
+        self.params, self.grads = list(params), []
+
+    def step(self):
+        self.grads.append([p.grad.clone() for p in self.params])
+
+
 class CountingEnv(gym.Env):
     """Observation = step / 10, reward 1 per step; ends by termination or truncation at fixed steps."""
 

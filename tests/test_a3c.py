@@ -34,7 +34,7 @@ from navzoo.agents.a3c.worker import (
 from navzoo.callbacks.curriculum import CurriculumCallback, LevelCurriculum
 from navzoo.zoo.train_a3c import build_a3c_agent
 
-from .a3c_helpers import CountingEnv, TargetActionEnv, counting_env, failing_env
+from .a3c_helpers import CountingEnv, RecordingOptimizer, TargetActionEnv, counting_env, failing_env
 from .zoo_helpers import navzoo
 
 HP = {"n_steps": 5, "gamma": 0.9, "entropy_coef": 0.01, "value_coef": 0.5, "max_grad_norm": 1e9, "seed": 0}
@@ -78,16 +78,6 @@ def test_n_step_returns_by_hand():
     assert bootstrap_value(terminated=False, last_value=7.0) == 7.0  # truncation or the n-step boundary
     with pytest.raises(ValueError, match="gamma"):
         n_step_returns([1.0], 0.0, 1.5)
-
-
-class RecordingOptimizer:
-    """Stands in for the shared Adam: records the gradients handed to the shared parameters."""
-
-    def __init__(self, params):
-        self.params, self.grads = list(params), []
-
-    def step(self):
-        self.grads.append([p.grad.clone() for p in self.params])
 
 
 def _rollout_values(model, env_factory, rewards, terminated):
@@ -784,7 +774,7 @@ def _worker_update_arguments(monkeypatch, hp: dict) -> list[tuple[float, float |
     stop = mp.Event()
 
     def fake_update(local, shared, optimizer, env, obs, hidden, hp, info=None, log_std_offset=0.0,
-                    fixed_log_std=None):
+                    fixed_log_std=None, window=None):
         seen.append((log_std_offset, fixed_log_std))
         counters["episodes"].value += 250
         if len(seen) == 5:

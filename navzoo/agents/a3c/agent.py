@@ -113,6 +113,7 @@ class GRUA3C:
                  privileged_critic: int = 0, encoder: str = "conv3", log_std_boost: float = 0.0,
                  log_std_boost_episodes: int = 0,
                  exploration_std: float = 0.0, exploration_std_final: float | None = None,
+                 bptt_window: int = 0,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
                  eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100):
@@ -167,6 +168,11 @@ class GRUA3C:
         if exploration_std_final is not None and not (exploration_std > 0 and exploration_std_final > 0):
             raise ValueError(f"exploration_std_final={exploration_std_final!r} must be positive and needs "
                              f"exploration_std > 0 (got {exploration_std!r})")
+        if isinstance(bptt_window, bool) or not isinstance(bptt_window, int) or bptt_window < 0:
+            raise ValueError(f"bptt_window={bptt_window!r} must be an int >= 0 (0: back-propagate through the "
+                             f"rollout only)")
+        if bptt_window and not (self.recurrent_default if recurrent is None else recurrent):
+            raise ValueError(f"bptt_window={bptt_window!r} needs a recurrent model (A3C's dense core keeps no state)")
         self.env_spec = _env_spec(env)
         probe = make_env(self.env_spec)
         self.observation_space, self.action_space = probe.observation_space, probe.action_space
@@ -188,7 +194,7 @@ class GRUA3C:
                    "log_std_boost_episodes": int(log_std_boost_episodes),
                    "exploration_std": float(exploration_std),
                    "exploration_std_final": None if exploration_std_final is None else float(exploration_std_final),
-                   "seed": int(seed)}
+                   "bptt_window": int(bptt_window), "seed": int(seed)}
         self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
         self.curriculum = curriculum
         self.level = level if curriculum is None else curriculum.level

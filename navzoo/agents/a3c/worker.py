@@ -59,7 +59,7 @@ from navzoo.agents.a3c.returns import bootstrap_value, gae_advantages
 from navzoo.callbacks.curriculum import rehearsal_level
 from navzoo.callbacks.milestones import play_episodes
 
-__all__ = ["make_env", "worker_main", "evaluator_main", "run_update", "set_env_level", "scale_action",
+__all__ = ["make_env", "worker_main", "evaluator_main", "run_update", "BPTTWindow", "set_env_level", "scale_action",
            "evaluate_policy", "learning_rate_at", "log_std_boost_at",
            "exploration_log_std_at", "LR_SCHEDULES", "VALUE_LOSSES", "value_loss_sum"]
 
@@ -193,13 +193,56 @@ def _critic_movers(local: ActorCritic, info: dict | None):
     return local.privileged_input(_info_target(info, "movers", "privileged_critic", local.privileged_critic))
 
 
+class BPTTWindow:
+    """The inputs of the last ``steps`` steps of the current episode before the next rollout,
+    and the (detached) GRU state before the first of them: with it, :func:`run_update`
+    back-propagates through up to ``steps`` steps before its rollout, not only through the
+    rollout itself.
+
+    Plain A3C truncates back-propagation through time at the rollout boundary (Mnih et al.
+    2016), so with ``n_steps`` = 10 a step's loss reaches the GRU's inputs 0-9 steps (0.0-0.9 s
+    on QuadDepthAvoid) back, 4.5 on average. The window re-runs the model, with gradient, over
+    the stored inputs from the stored state before the rollout's first step (the truncated BPTT
+    with overlapping windows of Williams and Peng 1990 / R2D2's stored-state replay, here
+    on-policy: the stored inputs were seen under slightly older weights, and the re-run state
+    replaces the carried one). The loss is still the rollout's only. Cleared at episode starts.
+    """
+
+    def __init__(self, steps: int):
+        if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
+            raise ValueError(f"bptt_window={steps!r} must be an int >= 0 (0: back-propagate through the rollout only)")
+        self.steps = steps
+        self.steps_seen: list[tuple] = []  # (image, vector, detached state before the step), oldest first
+
+    def clear(self) -> None:
+        """Forget the window (an episode start)."""
+        self.steps_seen = []
+
+    def replay(self, local: ActorCritic, hidden: torch.Tensor) -> torch.Tensor:
+        """The GRU state before the rollout: re-run over the window with gradient, or ``hidden`` detached."""
+        if not self.steps_seen:
+            return hidden.detach()
+        h = self.steps_seen[0][2]
+        for image, vector, _ in self.steps_seen:
+            h = local(image, vector, h)[3]
+        return h
+
+    def extend(self, steps: list[tuple]) -> None:
+        """Add a rollout's ``(image, vector, state before)`` steps, keeping the last ``self.steps``."""
+        if self.steps:
+            self.steps_seen = (self.steps_seen + [(i, v, h.detach()) for i, v, h in steps])[-self.steps:]
+
+
 def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hidden, hp: dict,
-               info: dict | None = None, log_std_offset: float = 0.0, fixed_log_std: float | None = None):
+               info: dict | None = None, log_std_offset: float = 0.0, fixed_log_std: float | None = None,
+               window: BPTTWindow | None = None):
     """One n-step rollout and update from ``obs`` (and the ``info`` that came with it, read
     only by a ``privileged_critic``); ``log_std_offset`` is added to a Gaussian policy's
     log-std for this rollout's samples (:func:`log_std_boost_at`); ``fixed_log_std``, where
     given, replaces it (:func:`exploration_log_std_at`; the learned log-std then gets no
-    gradient).
+    gradient). With a ``window`` (:class:`BPTTWindow`) the rollout's start state is re-run over
+    the window's stored steps with gradient, and the rollout's steps then join the window
+    (cleared when the episode ends).
 
     Returns (obs, hidden, finished-episode info or None, steps, reward sum, (policy loss,
     value loss, mean entropy, mean auxiliary depth loss, mean auxiliary mover loss, mean
@@ -207,7 +250,8 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     returned obs).
     """
     local.load_state_dict(shared.state_dict())
-    hidden = hidden.detach()
+    hidden = hidden.detach() if window is None else window.replay(local, hidden)
+    window_steps = []  # this rollout's (image, vector, state before), for the window
     log_probs, values, entropies, rewards, vectors = [], [], [], [], []
     depth_errors = []  # per step: mean squared error of the next-depth prediction
     mover_errors = []  # per step: squared error of the next mover states
@@ -221,6 +265,8 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
     for _ in range(hp["n_steps"]):
         if local.normalize_vector:
             vectors.append(vector)
+        if window is not None and window.steps:
+            window_steps.append((image, vector, hidden))
         a, b, value, hidden, features = local.forward_features(image, vector, hidden, critic_movers)
         if mean_reg:
             mean_penalties.append(local.mean(features).pow(2).sum())
@@ -291,6 +337,10 @@ def run_update(local: ActorCritic, shared: ActorCritic, optimizer, env, obs, hid
               float(depth_loss.detach()) / len(rewards), float(mover_total.detach()) / len(rewards),
               float(column_total.detach()) / len(rewards))
     done_info = None
+    if window is not None and (terminated or truncated):
+        window.clear()
+    elif window is not None:
+        window.extend(window_steps)
     if terminated or truncated:
         done_info = {"terminated": terminated, "truncated": truncated, **info}
     return obs, hidden, done_info, len(rewards), float(sum(rewards)), losses, info
@@ -317,6 +367,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
         set_env_level(env, level)
         obs, info = env.reset(seed=hp["seed"] * 1000 + rank + 100 * hp.get("session", 0))
         hidden = local.initial_state()
+        window = BPTTWindow(int(hp.get("bptt_window", 0))) if hp.get("bptt_window", 0) else None
         ep_return, ep_len, losses_sum, updates = 0.0, 0, np.zeros(6), 0
         t0 = time.perf_counter()
         parent = mp.parent_process()
@@ -329,7 +380,7 @@ def worker_main(rank: int, env_spec: dict, model_kwargs: dict, hp: dict, shared:
             offset = log_std_boost_at(hp, counters["episodes"].value)
             fixed = exploration_log_std_at(hp, counters["episodes"].value, counters["steps"].value)
             obs, hidden, done, n, reward, losses, info = run_update(local, shared, optimizer, env, obs, hidden, hp,
-                                                                    info, offset, fixed_log_std=fixed)
+                                                                    info, offset, fixed_log_std=fixed, window=window)
             with counters["steps"].get_lock():
                 counters["steps"].value += n
             ep_len += n

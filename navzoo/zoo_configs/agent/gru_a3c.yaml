@@ -36,6 +36,7 @@ model:
   log_std_boost_episodes: 0 # this episode (the learned log-std moves little by itself)
   exploration_std: 0.0    # > 0: a fixed std replaces the learned one, falling linearly to
   exploration_std_final: null # this over the budget (null: constant); the learned log-std is unused
+  bptt_window: 0          # k > 0: also back-propagate through the k steps before each rollout (same episode)
   checkpoint_every: 250   # episodes
 curriculum: null          # e.g. {levels: [1, 2, 3, 4], promote: 0.75, demote: null, window: 100}
 evaluation:               # the evaluator process: deterministic episodes on this level at each milestone
