@@ -54,7 +54,15 @@ from tqdm import tqdm
 
 from navzoo.agents.a3c.model import ActorCritic, to_tensor
 from navzoo.agents.a3c.shared_adam import SharedAdam
-from navzoo.agents.a3c.worker import LR_SCHEDULES, VALUE_LOSSES, evaluator_main, make_env, scale_action, worker_main
+from navzoo.agents.a3c.worker import (
+    LR_SCHEDULES,
+    VALUE_LOSSES,
+    BPTTWindow,
+    evaluator_main,
+    make_env,
+    scale_action,
+    worker_main,
+)
 from navzoo.callbacks.curriculum import LevelCurriculum
 
 __all__ = ["GRUA3C", "A3C", "WorkerError", "AVERAGED_SUFFIX"]
@@ -168,9 +176,7 @@ class GRUA3C:
         if exploration_std_final is not None and not (exploration_std > 0 and exploration_std_final > 0):
             raise ValueError(f"exploration_std_final={exploration_std_final!r} must be positive and needs "
                              f"exploration_std > 0 (got {exploration_std!r})")
-        if isinstance(bptt_window, bool) or not isinstance(bptt_window, int) or bptt_window < 0:
-            raise ValueError(f"bptt_window={bptt_window!r} must be an int >= 0 (0: back-propagate through the "
-                             f"rollout only)")
+        BPTTWindow(bptt_window)  # raises on a bad window size
         if bptt_window and not (self.recurrent_default if recurrent is None else recurrent):
             raise ValueError(f"bptt_window={bptt_window!r} needs a recurrent model (A3C's dense core keeps no state)")
         self.env_spec = _env_spec(env)

@@ -35,7 +35,8 @@ that came with that observation (from ``reset`` or the step that produced it), w
 Local gradients are set to None after every update so they never accumulate. With
 ``normalize_vector`` the rollout's raw state vectors then update the shared model's
 running mean and variance (the next rollout's pull brings them to the local copy). The GRU
-state is reset at episode starts and detached at every rollout boundary.
+state is reset at episode starts and detached at every rollout boundary (with a
+``bptt_window``, at the start of the window before it: :class:`BPTTWindow`).
 
 Messages to the trainer go through one queue: ``("episode", rank, stats)`` at every
 episode end, ``("eval", stats)`` from the evaluator and ``("error", name, traceback)``
