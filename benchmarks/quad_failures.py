@@ -16,6 +16,15 @@ the hit outside half the field of view, i.e. a mover that had been seen and had 
 view when it reached the vehicle. Headings come from the quaternion in the observation's
 state; mover positions from the course record at ``info["time"]``.
 
+Those two columns judge "in view" by the mover's centre seen from the vehicle's centre,
+which calls a close mover "from the side" while its body still fills part of the image.
+Two more columns use the pixels instead: each image the policy acted on is rendered again
+with pybullet's segmentation mask (same pose, same mover placement, so the same picture),
+and a hit mover counts as "in the image" for the steps whose image shows at least one of
+its pixels; "absent from the last image" counts the hits whose mover showed no pixel in
+the image the last action was chosen on: the hits the policy could only have avoided
+from memory.
+
 ``--max-forward A`` caps the policy's forward-speed action at A (in its [-1, 1] range, so
 0.0 is the middle of the env's speed range) before each step, everything else unchanged:
 whether the same policy would hit fewer movers if it flew slower.
@@ -68,8 +77,9 @@ def capped(action, max_forward: float | None) -> np.ndarray:
 def fly(run: str | Path, episodes: int, level: int = 4, seed_base: int = SEED_BASE, progress: bool = True,
         max_forward: float | None = None) -> list:
     """One record per episode: outcome, hit, and for a mover hit the steps of the last 2 s with it in view
-    (``in_view``), its absolute bearing (deg) at the hit (``hit_bearing``) and whether that lies outside
-    half the field of view (``from_side``)."""
+    (``in_view``), its absolute bearing (deg) at the hit (``hit_bearing``), whether that lies outside
+    half the field of view (``from_side``), the steps of the last 2 s whose image showed any of its pixels
+    (``in_image``) and whether the image the last action was chosen on showed none (``absent_last``)."""
     spec, env_kwargs, _, _ = spec_from_run(run)
     env = gym.make("QuadDepthAvoid-v0", **{**env_kwargs, "level": level})
     policy = make_policy(spec, env)
@@ -81,17 +91,18 @@ def fly(run: str | Path, episodes: int, level: int = 4, seed_base: int = SEED_BA
         obs, info = env.reset(seed=seed_base + i)
         course = env.unwrapped.course
         state, start, done = None, np.ones((1,), dtype=bool), False
-        track = []  # (position, yaw, time of the step's physics) per step
+        track = []  # (position, yaw, time of the step's physics, mover pixels of the acted-on image) per step
         while not done:
+            pixels = mover_pixels(env.unwrapped)
             action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
             action = capped(action, max_forward)
             start = np.zeros((1,), dtype=bool)
             t_physics = info["time"]  # the movers stand where they were at the start of the step
             obs, _, terminated, truncated, info = env.step(action)
-            track.append((np.asarray(info["position"][:2]), yaw_of(obs["state"][q]), t_physics))
+            track.append((np.asarray(info["position"][:2]), yaw_of(obs["state"][q]), t_physics, pixels))
             done = terminated or truncated
         record = {"seed": seed_base + i, "outcome": episode_outcome(info), "hit": info["hit"] or None, "in_view": None,
-                  "hit_bearing": None, "from_side": None}
+                  "hit_bearing": None, "from_side": None, "in_image": None, "absent_last": None}
         if info["hit"] == "mover":
             recent = track[-HISTORY:]
             pos = np.array([r[0] for r in recent])
@@ -101,9 +112,25 @@ def fly(run: str | Path, episodes: int, level: int = 4, seed_base: int = SEED_BA
             record["in_view"] = int((off_axis <= half_fov).sum())
             record["hit_bearing"] = float(off_axis[-1])
             record["from_side"] = bool(off_axis[-1] > half_fov)
+            shown = np.array([r[3][k] for r in recent])
+            record["in_image"] = int((shown > 0).sum())
+            record["absent_last"] = bool(shown[-1] == 0)
         records.append(record)
     env.close()
     return records
+
+
+def mover_pixels(env) -> np.ndarray:
+    """(K,) pixels of each mover (course order) in the env's newest image, rendered again with
+    pybullet's segmentation mask from the same camera pose (the env draws no pose jitter here)."""
+    movers = list(getattr(env, "_movers", []))
+    if not movers:
+        return np.zeros(0, dtype=int)
+    if env.config.camera_jitter > 0:
+        raise ValueError(f"camera_jitter={env.config.camera_jitter!r}: the image cannot be rendered again exactly")
+    pos, orn = env._state[0], env._state[1]
+    _, seen = env.camera.depth_and_segmentation(*env.camera.pose(pos, orn))
+    return np.array([int((seen == body).sum()) for body in movers])
 
 
 def _share(records: list, predicate) -> str:
@@ -111,14 +138,18 @@ def _share(records: list, predicate) -> str:
 
 
 def table_row(name: str, records: list) -> str:
-    """One markdown row: episodes, success, collision, by kind, movers in view, from the side, other endings."""
+    """One markdown row: episodes, success, collision, by kind, movers in view, from the side (both by the
+    mover's centre), in the image and absent from the last image (both by its pixels), other endings."""
     movers = [r for r in records if r["hit"] == "mover"]
     seen = sum(r["in_view"] >= HISTORY // 2 for r in movers)
     side = sum(r["from_side"] for r in movers)
+    pictured = sum(r["in_image"] >= HISTORY // 2 for r in movers)
+    absent = sum(r["absent_last"] for r in movers)
     cells = [_share(records, lambda r: r["outcome"] == "success"),
              _share(records, lambda r: r["outcome"] == "collision"),
              *(_share(records, lambda r, k=k: r["hit"] == k) for k in OBSTACLE_KINDS),
              f"{seen} of {len(movers)}", f"{side} of {len(movers)}",
+             f"{pictured} of {len(movers)}", f"{absent} of {len(movers)}",
              _share(records, lambda r: r["outcome"] not in ("success", "collision"))]
     return f"| {name} | {len(records)} | " + " | ".join(cells) + " |"
 
@@ -141,10 +172,13 @@ def main(argv=None) -> int:
              f"episodes, reset seeds from {SEED_BASE:,}. Rates are fractions of all episodes; \"mover in view\" "
              f"counts the mover hits whose mover was within half the field of view in >= {HISTORY // 2} of the "
              f"last {HISTORY} steps; \"from the side\" counts those whose mover was outside half the field of view "
-             f"at the hit.", "",
+             f"at the hit (both by its centre); \"mover in the image\" counts those with any of its pixels in >= "
+             f"{HISTORY // 2} of the last {HISTORY} images, \"absent from the last image\" those with none in the "
+             f"image the last action was chosen on.", "",
              "| run | episodes | success | collision | " + " | ".join(f"hit {k}" for k in OBSTACLE_KINDS)
-             + " | mover in view | mover from the side | other (time-out, out of bounds, flipped) |",
-             "|---|---:|---:|---:|" + "---:|" * len(OBSTACLE_KINDS) + "---:|---:|---:|"]
+             + " | mover in view | mover from the side | mover in the image | mover absent from the last image"
+             " | other (time-out, out of bounds, flipped) |",
+             "|---|---:|---:|---:|" + "---:|" * len(OBSTACLE_KINDS) + "---:|---:|---:|---:|---:|"]
     cap = "" if args.max_forward is None else f" (forward action <= {args.max_forward:g})"
     for run in args.runs:
         lines.append(table_row(f"{run}{cap}", fly(run, args.episodes, args.level, max_forward=args.max_forward)))

@@ -241,6 +241,32 @@ def test_movers_bounce_inside_the_corridor():
     np.testing.assert_allclose(batched[:, 0, 0], 5.0)
 
 
+def test_images_show_the_movers_where_the_next_step_meets_them():
+    """After reset and after every step, the mover bodies (what the camera draws) stand at the
+    course's positions at info["time"], the start of the next control period."""
+    import pybullet as p
+
+    env = gym.make("QuadDepthAvoid-v0", level=4, info_movers=3)
+    _, info = env.reset(seed=3)
+    base = env.unwrapped
+    for _ in range(6):
+        drawn = np.array([p.getBasePositionAndOrientation(b, physicsClientId=base._client)[0][:2]
+                          for b in base._movers])
+        np.testing.assert_allclose(drawn, base.course.mover_positions(info["time"]), atol=1e-9)
+        *_, info = env.step(np.array([0.0, 0.0]))
+    assert info["time"] == pytest.approx(0.6)
+
+
+def test_the_camera_sees_an_obstacle_just_ahead_of_the_body():
+    """A box face 0.22 m ahead of the body centre (3 cm before contact, 2 cm before the camera)
+    reads as near, not as open space behind the near plane."""
+    env = gym.make("QuadDepthAvoid-v0", depth_dtype="float32")
+    face = CAMERA_OFFSET + 0.02
+    obs, info = env.reset(seed=0, options={"course": open_course(boxes=np.array([[face + 0.15, 0.0, 0.15, 2.0]]))})
+    center = obs["depth"][0, 38:46, 38:46] * env.unwrapped.config.max_depth
+    assert center.max() < 0.05 and info["min_depth"] < 0.05
+
+
 def test_level_api():
     env = gym.make("QuadDepthAvoid-v0", level=3)
     _, info = env.reset(seed=0)

@@ -28,7 +28,7 @@ def test_table_of_a_checkpoint(tmp_path):
     assert qf.main(["--runs", CHECKPOINT, "--episodes", "3", "--out", str(out)]) == 0
     row = [line for line in out.read_text().splitlines() if line.startswith(f"| {CHECKPOINT}")][0]
     cells = [c.strip() for c in row.strip("|").split("|")]
-    assert cells[1] == "3" and len(cells) == 11
+    assert cells[1] == "3" and len(cells) == 13
     success, collision, *hits = (float(c) for c in cells[2:8])
     assert sum(hits) <= collision + 1e-9 and 0.0 <= success <= 1.0 - collision + 1e-9  # ground hits are not split
     with pytest.raises(SystemExit, match="episodes"):
@@ -37,11 +37,44 @@ def test_table_of_a_checkpoint(tmp_path):
 
 def test_side_hits_are_counted_from_the_bearing_at_the_hit():
     qf = load_benchmark("quad_failures")
-    records = [{"outcome": "collision", "hit": "mover", "in_view": 15, "hit_bearing": 70.0, "from_side": True},
-               {"outcome": "collision", "hit": "mover", "in_view": 20, "hit_bearing": 10.0, "from_side": False},
-               {"outcome": "success", "hit": None, "in_view": None, "hit_bearing": None, "from_side": None}]
+    records = [{"outcome": "collision", "hit": "mover", "in_view": 15, "hit_bearing": 70.0, "from_side": True,
+                "in_image": 12, "absent_last": False},
+               {"outcome": "collision", "hit": "mover", "in_view": 20, "hit_bearing": 10.0, "from_side": False,
+                "in_image": 4, "absent_last": True},
+               {"outcome": "success", "hit": None, "in_view": None, "hit_bearing": None, "from_side": None,
+                "in_image": None, "absent_last": None}]
     cells = [c.strip() for c in qf.table_row("r", records).strip("|").split("|")]
     assert cells[8:10] == ["2 of 2", "1 of 2"]  # both seen in >= 10 of 20 steps, one struck from the side
+    assert cells[10:12] == ["1 of 2", "1 of 2"]  # by pixels: one pictured in >= 10 images, one absent at the end
+
+
+def test_mover_pixels_render_the_acted_on_image_again():
+    import gymnasium as gym
+    import pybullet as p
+
+    from navzoo.envs.quad.world import move_movers
+
+    qf = load_benchmark("quad_failures")
+    env = gym.make("QuadDepthAvoid-v0", level=4, depth_dtype="float32")
+    base = env.unwrapped
+    obs, _ = env.reset(seed=11)
+    x = float(base.course.movers[0, 0])  # put the vehicle 2 m before the first mover, facing it
+    y = float(base.course.mover_positions(0.0)[0, 1])
+    for _ in range(3):
+        pos, orn = base._state[0], base._state[1]
+        depth, seen = base.camera.depth_and_segmentation(*base.camera.pose(pos, orn))
+        np.testing.assert_allclose(base.camera.encode(depth)[0], obs["depth"][-1], atol=1e-6)  # the same picture
+        counts = qf.mover_pixels(base)
+        assert counts.shape == (len(base.course.movers),)
+        assert counts.sum() == sum(int((seen == b).sum()) for b in base._movers)
+        obs, *_ = env.step(np.zeros(2))
+    p.resetBasePositionAndOrientation(base.vehicle.body, [x - 2.0, y, base.config.altitude], [0, 0, 0, 1],
+                                      physicsClientId=base._client)
+    base._state = base.vehicle.state()
+    move_movers(base._client, base.course, base._movers, 0.0)
+    ahead = qf.mover_pixels(base)
+    assert ahead[0] > 100  # a 0.6 m wide mover 2 m ahead fills many pixels
+    env.close()
 
 
 def test_forward_cap_lowers_only_the_forward_action():

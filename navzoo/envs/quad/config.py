@@ -67,7 +67,8 @@ class QuadConfig:
     # camera
     image_size: int = bounded(84, 16, 512, "depth image side (px)")
     fov: float = bounded(90.0, 10.0, 170.0, "camera field of view (deg), square image")
-    near: float = bounded(0.05, 0.001, 1.0, "camera near plane (m)")
+    near: float = bounded(0.01, 0.001, 1.0, "camera near plane (m); the camera is 0.03 m ahead of the "
+                          "collision box, so anything nearer than near + 0.03 m to its front is not seen")
     max_depth: float = bounded(10.0, 0.5, 100.0, "depth is clipped to this range (m) and normalised by it")
     depth_dtype: str = choice("uint8", ("uint8", "float32"), "uint8 grey levels 0-255 (paper) or float32 in [0, 1]")
     depth_frames: int = bounded(1, 1, 8, "depth images in the observation: the newest last, older ones before it")

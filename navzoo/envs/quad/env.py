@@ -78,7 +78,12 @@ class QuadDepthAvoidEnv(gym.Env):
       the top of the image. Optional Gaussian noise, pixel dropout (reads max depth) and
       camera-pose jitter. ``depth_frames=k`` stacks the last k images on the channel
       axis, ``(k, 84, 84)``, oldest first (a reset repeats the first image), so that a
-      convolutional encoder sees obstacle motion directly.
+      convolutional encoder sees obstacle motion directly. The movers are kinematic: they
+      stand still during a control period and are moved at its end, before the image is
+      taken, to where they stand during the next one, so an image shows them where the
+      next action will meet them (until 2026-12-21 they were moved at the start of the
+      next period, after the image, so images showed them one period, 5 cm at 0.5 m/s,
+      late).
     - ``state``: ``Box(-1, 1, (17,), float32)`` (18 with the climb action), clipped:
 
       | index | entry | scale |
@@ -259,6 +264,8 @@ class QuadDepthAvoidEnv(gym.Env):
         collision = self._fly(float(speed), float(yaw_rate), float(climb))
         self._steps += 1
         self._prev_action = a
+        if self._movers:  # to where they stand during the next step, before the image shows them
+            move_movers(self._client, self.course, self._movers, self._steps * cfg.control_period)
 
         pos, orn, vel, _ = self._state
         self._path_length += math.hypot(pos[0] - start[0], pos[1] - start[1])
@@ -285,7 +292,7 @@ class QuadDepthAvoidEnv(gym.Env):
         """What a collision at ``pos`` hit: the ground, or the kind of the nearest obstacle."""
         if pos[2] < FLOOR + BODY_HALF_EXTENTS[2] + 0.05:
             return "ground"
-        # the movers stood where _fly placed them at the start of this step
+        # the movers stood where the previous step (or reset) placed them: at the start of this step
         return nearest_obstacle(self.course, pos[:2], (self._steps - 1) * self.config.control_period)[0]
 
     def render(self):
@@ -312,8 +319,6 @@ class QuadDepthAvoidEnv(gym.Env):
         cfg = self.config
         c = self._client
         body = self.vehicle.body
-        if self._movers:
-            move_movers(c, self.course, self._movers, self._steps * cfg.control_period)
         every = cfg.controller_every
         dt_c = every * PHYSICS_DT
         pos, orn, vel, omega = self._state
@@ -468,6 +473,5 @@ class QuadDepthAvoidEnv(gym.Env):
         if self.course is not None:
             self._build()
             if self._movers:
-                t_last = max(self._steps - 1, 0) * self.config.control_period
-                move_movers(self._client, self.course, self._movers, t_last)
+                move_movers(self._client, self.course, self._movers, self._steps * self.config.control_period)
             self.vehicle.set_state(vehicle_state, thrusts)
