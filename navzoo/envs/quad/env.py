@@ -81,9 +81,7 @@ class QuadDepthAvoidEnv(gym.Env):
       convolutional encoder sees obstacle motion directly. The movers are kinematic: they
       stand still during a control period and are moved at its end, before the image is
       taken, to where they stand during the next one, so an image shows them where the
-      next action will meet them (until 2026-12-21 they were moved at the start of the
-      next period, after the image, so images showed them one period, 5 cm at 0.5 m/s,
-      late).
+      next action will meet them.
     - ``state``: ``Box(-1, 1, (17,), float32)`` (18 with the climb action), clipped:
 
       | index | entry | scale |
@@ -157,6 +155,13 @@ class QuadDepthAvoidEnv(gym.Env):
 
     ## Version History
     * v0: initial release.
+    * v0, 2026-12-21 (two bug fixes, id kept): the movers are moved before the image is
+      taken rather than at the start of the next step, so images no longer show them one
+      control period (5 cm at 0.5 m/s) late, and the near plane went from 0.05 to 0.01 m,
+      so an obstacle 2-7 cm ahead of the camera no longer reads as open space. Collisions
+      are unchanged. Every GRU-A3C result in ``benchmarks/results`` up to this change was
+      measured with the old images (``quad_experiments.md`` gives the effect measured on
+      the shipped checkpoint).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
