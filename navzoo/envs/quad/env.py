@@ -161,7 +161,8 @@ class QuadDepthAvoidEnv(gym.Env):
       so an obstacle 2-7 cm ahead of the camera no longer reads as open space. Collisions
       are unchanged. Every GRU-A3C result in ``benchmarks/results`` up to this change was
       measured with the old images (``quad_experiments.md`` gives the effect measured on
-      three trained models: 0.01-0.03 more success on the fixed env).
+      three trained models: 0.01-0.03 more success on the fixed env); the first column
+      trained on the fixed env is ``quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_env2``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
