@@ -68,3 +68,34 @@ def test_averaged_load_needs_an_average(tmp_path):
     agent.save(tmp_path / "m.pt")
     with pytest.raises(ValueError, match="no averaged weights"):
         GRUA3C.load(tmp_path / "m.pt", env=functools.partial(counting_env), averaged=True)
+
+
+def test_snapshots_keep_the_weights_and_average_at_each_multiple(tmp_path):
+    from navzoo.agents.a3c.agent import snapshot_path
+
+    agent = GRUA3C(functools.partial(counting_env), n_workers=1, hidden_size=8, weight_averaging=0.5,
+                   learning_rate=1e-2, snapshot_every=4)
+    agent.learn(total_episodes=10, log_dir=tmp_path, progress_bar=False)
+    names = sorted(p.name for p in (tmp_path / "snapshots").iterdir())
+    assert names == ["episodes_00004.pt", "episodes_00008.pt"]
+    env = functools.partial(counting_env)
+    first, second = GRUA3C.load(snapshot_path(tmp_path, 4), env=env), GRUA3C.load(snapshot_path(tmp_path, 8), env=env)
+    assert 4 <= first.num_episodes < 8 <= second.num_episodes < 10
+    assert not torch.equal(_flat(first.model), _flat(second.model))  # taken at different points of training
+    assert not torch.equal(_flat(second.model), _flat(agent.model))
+    averaged = GRUA3C.load(snapshot_path(tmp_path, 8), env=env, averaged=True)
+    assert not torch.equal(_flat(averaged.model), _flat(second.model))
+    assert torch.load(snapshot_path(tmp_path, 8), weights_only=False)["optimizer"] is None  # weights only: small
+    assert second.snapshot_every == 4  # the setting round-trips
+
+
+@pytest.mark.parametrize("every", [-1, 2.5])
+def test_bad_snapshot_every_raises(every):
+    with pytest.raises(ValueError, match="snapshot_every"):
+        GRUA3C(functools.partial(counting_env), hidden_size=4, snapshot_every=every)
+
+
+def test_no_snapshots_by_default(tmp_path):
+    agent = GRUA3C(functools.partial(counting_env), n_workers=1, hidden_size=4)
+    agent.learn(total_episodes=3, log_dir=tmp_path, progress_bar=False)
+    assert not (tmp_path / "snapshots").exists()

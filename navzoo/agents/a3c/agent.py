@@ -30,6 +30,13 @@ every milestone has an average. It does not touch training: the workers never se
 evaluator then plays each milestone with the shared weights and again with the average
 (``evaluations.json``: the entry's ``averaged`` field), the checkpoint keeps the average,
 and ``load(path, averaged=True)`` gives an agent that acts with it.
+
+``snapshot_every=k`` > 0 also keeps the weights (and their average) each time the episode
+count passes a multiple of k, in ``log_dir/snapshots/episodes_NNNNN.pt`` (``snapshot_path``;
+``save(include_optimizer=False)``, loadable like any checkpoint). They are for choosing a
+model among those training produced, on courses of its own (SB3's ``EvalCallback`` keeps its
+``best_model`` the same way; ``benchmarks/quad_select.py`` does it offline on validation
+seeds disjoint from the evaluation seeds), without retraining.
 A worker that raises stops the run with that worker's traceback (``WorkerError``) and no
 process left behind; Ctrl-C (or SIGTERM) writes a checkpoint and stops; ``learn(resume=True)`` in the
 same ``log_dir`` continues from the newest checkpoint.
@@ -65,7 +72,7 @@ from navzoo.agents.a3c.worker import (
 )
 from navzoo.callbacks.curriculum import LevelCurriculum
 
-__all__ = ["GRUA3C", "A3C", "WorkerError", "AVERAGED_SUFFIX"]
+__all__ = ["GRUA3C", "A3C", "WorkerError", "AVERAGED_SUFFIX", "snapshot_path"]
 
 CHECKPOINT_NAME = "checkpoint.pt"
 AVERAGED_SUFFIX = "_averaged"  # the experiment name of a run's weight average (evaluate --averaged, quad_table)
@@ -90,6 +97,11 @@ class _StopRequest:
 
 class WorkerError(RuntimeError):
     """A worker or the evaluator raised; the message holds its traceback."""
+
+
+def snapshot_path(log_dir: str | Path, episodes: int) -> Path:
+    """Where ``learn`` keeps the snapshot taken when the episode count passed ``episodes``."""
+    return Path(log_dir) / "snapshots" / f"episodes_{int(episodes):05d}.pt"
 
 
 def _env_spec(env) -> dict:
@@ -124,7 +136,8 @@ class GRUA3C:
                  bptt_window: int = 0,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
-                 eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100):
+                 eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100,
+                 snapshot_every: int = 0):
         if n_workers < 1:
             raise ValueError(f"n_workers={n_workers!r} must be >= 1")
         if n_steps < 1:
@@ -206,7 +219,10 @@ class GRUA3C:
         self.level = level if curriculum is None else curriculum.level
         self.eval_cfg = {"milestones": sorted(int(m) for m in eval_milestones), "episodes": int(eval_episodes),
                          "level": eval_level, "seed_base": int(eval_seed_base)}
+        if not (isinstance(snapshot_every, int | np.integer) and snapshot_every >= 0):
+            raise ValueError(f"snapshot_every={snapshot_every!r} must be an integer >= 0 (0: no snapshots)")
         self.checkpoint_every, self.log_window = int(checkpoint_every), int(log_window)
+        self.snapshot_every = int(snapshot_every)
         torch.manual_seed(self.seed)
         self.model = ActorCritic(self.observation_space, self.action_space, **self.model_kwargs)
         self.model.share_memory()
@@ -269,7 +285,7 @@ class GRUA3C:
         bar = tqdm(total=target, initial=done_now, desc="a3c " + ("episodes" if total_episodes else "steps"),
                    disable=not progress_bar)
         t0, steps0 = time.perf_counter(), self.num_timesteps
-        last_ckpt = self.num_episodes
+        last_ckpt = last_snapshot = self.num_episodes
         interrupted = False
         request = _StopRequest()
         in_main = threading.current_thread() is threading.main_thread()
@@ -317,6 +333,11 @@ class GRUA3C:
                     self._log(writer, stats, window, (self.num_timesteps - steps0) / (time.perf_counter() - t0))
                 bar.update((self.num_episodes if total_episodes else self.num_timesteps) - bar.n)
                 bar.set_postfix(level=counters["level"].value, success=f"{np.mean(window['success']):.2f}")
+                if log_dir is not None and self.snapshot_every and \
+                        self.num_episodes // self.snapshot_every > last_snapshot // self.snapshot_every:
+                    self.save(snapshot_path(log_dir, self.num_episodes // self.snapshot_every * self.snapshot_every),
+                              include_optimizer=False)
+                    last_snapshot = self.num_episodes
                 if log_dir is not None and self.num_episodes - last_ckpt >= self.checkpoint_every:
                     self.save(log_dir / CHECKPOINT_NAME)
                     last_ckpt = self.num_episodes
@@ -451,7 +472,8 @@ class GRUA3C:
         spec = {k: v for k, v in self.env_spec.items() if k != "factory"}
         return {"class": type(self).__name__, "env_spec": spec, "model_kwargs": self.model_kwargs, "hp": self.hp,
                 "n_workers": self.n_workers, "learning_rate": self.learning_rate, "eval_cfg": self.eval_cfg,
-                "checkpoint_every": self.checkpoint_every, "log_window": self.log_window}
+                "checkpoint_every": self.checkpoint_every, "log_window": self.log_window,
+                "snapshot_every": self.snapshot_every}
 
     def save(self, path: str | Path, include_optimizer: bool = True) -> Path:
         """Weights, optimizer state, counters, curriculum and evaluations in one torch file.
@@ -510,6 +532,7 @@ class GRUA3C:
                       eval_milestones=cfg["eval_cfg"]["milestones"], eval_episodes=cfg["eval_cfg"]["episodes"],
                       eval_level=cfg["eval_cfg"]["level"], eval_seed_base=cfg["eval_cfg"]["seed_base"],
                       checkpoint_every=cfg["checkpoint_every"], log_window=cfg["log_window"],
+                      snapshot_every=cfg.get("snapshot_every", 0),
                       **{k: v for k, v in cfg["hp"].items() if k != "seed"}, seed=cfg["hp"]["seed"],
                       **cfg["model_kwargs"])
         agent._restore(Path(path))

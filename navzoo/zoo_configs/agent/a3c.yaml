@@ -37,6 +37,7 @@ model:
   exploration_std: 0.0    # > 0: a fixed std replaces the learned one, falling linearly to
   exploration_std_final: null # this over the budget (null: constant); the learned log-std is unused
   checkpoint_every: 250   # episodes
+  snapshot_every: 0       # episodes; > 0 keeps snapshots/episodes_NNNNN.pt for model selection (benchmarks/quad_select.py)
 curriculum: null          # e.g. {levels: [1, 2, 3, 4], promote: 0.75, demote: null, window: 100}
 evaluation:               # the evaluator process: deterministic episodes on this level at each milestone
   level: 4
