@@ -26,15 +26,17 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing as mp
 import sys
+from concurrent.futures import Future, ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+import torch
 from tqdm import tqdm
 
 import navzoo  # noqa: F401
-from navzoo.agents.a3c.agent import GRUA3C
-from navzoo.agents.a3c.worker import evaluate_policy, make_env, set_env_level
+from navzoo.agents.a3c.agent import evaluate_checkpoint as fly
 
 ROOT = Path(__file__).resolve().parent
 sys.path.insert(0, str(ROOT))
@@ -66,33 +68,23 @@ def pick(candidates: list[dict]) -> dict:
                                           c["episodes"], not c["averaged"]))
 
 
-def fly(path: Path, averaged: bool, episodes: int, seed_base: int, level: int, env=None) -> dict:
-    """Deterministic episodes of a snapshot on ``level``, as the milestone evaluator plays them
-    (``env``: an env id, spec or factory in place of the one the snapshot was trained on)."""
-    agent = GRUA3C.load(path, env=env, averaged=averaged)
-    env = make_env(agent.env_spec)
-    set_env_level(env, level)
-    try:
-        result = evaluate_policy(agent.model, env, episodes, seed_base)
-    finally:
-        env.close()
-    return {k: result[k] for k in ("success_rate", "return", "length", "successes")}
-
-
 def select_run(run: Path, first: int, last: int, validation: int, level: int, progress: bool = True,
-               env=None) -> dict:
-    """Every candidate's validation result, the pick, and the pick on the evaluation courses."""
+               env=None, workers: int = 1) -> dict:
+    """Every candidate's validation result, the pick, and the pick on the evaluation courses
+    (``workers`` > 1: the candidates fly in that many spawned processes, one torch thread each)."""
     found = snapshots(run, first, last)
     meta = load_run(run)
     milestones = meta["evaluations"]
     episodes_eval = len(milestones[0]["successes"]) if milestones else 50
-    candidates = []
-    bar = tqdm(total=2 * len(found), desc=f"validate {run}", disable=not progress)
-    for episodes, path in found:
-        for averaged in (False, True):
-            result = fly(path, averaged, validation, VALIDATION_SEED_BASE, level, env)
-            candidates.append({"episodes": episodes, "averaged": averaged, "path": str(path), "validation": result})
-            bar.update()
+    jobs = [(episodes, path, averaged) for episodes, path in found for averaged in (False, True)]
+    bar = tqdm(total=len(jobs), desc=f"validate {run}", disable=not progress)
+    with _pool(workers) as pool:
+        futures = [pool.submit(fly, path, averaged, validation, VALIDATION_SEED_BASE, level, env)
+                   for _, path, averaged in jobs]
+        for future in futures:
+            future.add_done_callback(lambda _: bar.update())
+        candidates = [{"episodes": episodes, "averaged": averaged, "path": str(path), "validation": f.result()}
+                      for (episodes, path, averaged), f in zip(jobs, futures)]
     bar.close()
     chosen = pick(candidates)
     evaluation = fly(Path(chosen["path"]), chosen["averaged"], episodes_eval, EVAL_SEED_BASE, level, env)
@@ -107,6 +99,31 @@ def select_run(run: Path, first: int, last: int, validation: int, level: int, pr
                 "averaged": at_last.get("averaged", {}).get("success_rate"),
                 "raw_successes": at_last["successes"],
                 "averaged_successes": at_last.get("averaged", {}).get("successes")}}
+
+
+class _InProcess:
+    """``concurrent.futures``-like executor that runs each call at once, in this process."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    @staticmethod
+    def submit(fn, *args):
+        future = Future()
+        future.set_result(fn(*args))
+        return future
+
+
+def _pool(workers: int):
+    if workers < 1:
+        raise ValueError(f"workers={workers!r} must be >= 1")
+    if workers == 1:
+        return _InProcess()
+    return ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=torch.set_num_threads,
+                               initargs=(1,))
 
 
 def pooled(results: list[dict], key) -> tuple[float, float, float] | None:
@@ -184,7 +201,10 @@ def main(argv=None) -> str:
     p.add_argument("--level", type=int, default=4)
     p.add_argument("--out", type=Path, default=OUT, help="folder of the per-run JSON files")
     p.add_argument("--force", action="store_true", help="recompute runs already in --out")
+    p.add_argument("--workers", type=int, default=1, help="processes flying candidates side by side")
     args = p.parse_args(argv)
+    if args.workers < 1:
+        raise SystemExit(f"--workers={args.workers} must be >= 1")
     if args.validation < 1:
         raise SystemExit(f"--validation={args.validation} must be >= 1")
     if not 0 <= args.first <= args.last:
@@ -196,7 +216,7 @@ def main(argv=None) -> str:
         if target.exists() and not args.force:
             print(f"{run}: already in {target} (--force recomputes)")
             continue
-        result = select_run(run, args.first, args.last, args.validation, args.level)
+        result = select_run(run, args.first, args.last, args.validation, args.level, workers=args.workers)
         target.write_text(json.dumps(result, indent=2) + "\n")
     results = [json.loads(f.read_text()) for f in sorted(args.out.glob("*.json"))]
     md = table(results)

@@ -124,5 +124,17 @@ def test_fly_uses_the_given_env_factory(tmp_path):
     script = load_script()
     run = _fake_run(tmp_path, {2500: 0.9})
     SEEDS.clear()
-    result = script.fly(snapshot_path(run, 2500), False, 2, 11, 4, env=functools.partial(SeedRecordingEnv))
+    result = script.fly(snapshot_path(run, 2500), False, 2, 11, 4, env=SeedRecordingEnv)
     assert result["successes"] == [True, True] and SEEDS == [11, 12]
+
+
+def test_two_workers_give_the_same_candidates_as_one(tmp_path):
+    script = load_script()
+    run = _fake_run(tmp_path, {2500: 0.2, 3000: 0.9})
+    env = functools.partial(TargetActionEnv)  # spawned workers import it from tests.a3c_helpers
+    one = script.select_run(run, 2500, 5000, validation=2, level=4, progress=False, env=env)
+    two = script.select_run(run, 2500, 5000, validation=2, level=4, progress=False, env=env, workers=2)
+    assert one["candidates"] == two["candidates"] and one["pick"] == two["pick"]
+    assert two["pick"]["episodes"] == 3000 and not two["pick"]["averaged"]
+    with pytest.raises(ValueError, match="workers=0"):
+        script.select_run(run, 2500, 5000, validation=2, level=4, progress=False, env=env, workers=0)

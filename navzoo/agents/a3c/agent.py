@@ -65,14 +65,16 @@ from navzoo.agents.a3c.worker import (
     LR_SCHEDULES,
     VALUE_LOSSES,
     BPTTWindow,
+    evaluate_policy,
     evaluator_main,
     make_env,
     scale_action,
+    set_env_level,
     worker_main,
 )
 from navzoo.callbacks.curriculum import LevelCurriculum
 
-__all__ = ["GRUA3C", "A3C", "WorkerError", "AVERAGED_SUFFIX", "snapshot_path"]
+__all__ = ["GRUA3C", "A3C", "WorkerError", "AVERAGED_SUFFIX", "snapshot_path", "evaluate_checkpoint"]
 
 CHECKPOINT_NAME = "checkpoint.pt"
 AVERAGED_SUFFIX = "_averaged"  # the experiment name of a run's weight average (evaluate --averaged, quad_table)
@@ -539,6 +541,24 @@ class GRUA3C:
         if averaged:
             agent.model.load_state_dict(agent.averaged.module.state_dict())
         return agent
+
+
+def evaluate_checkpoint(path: str | Path, averaged: bool, episodes: int, seed_base: int, level: int | None,
+                        env=None) -> dict:
+    """Deterministic episodes of a saved agent (its weights, or with ``averaged`` their average) on
+    ``level``, with reset seeds ``seed_base + i``: the milestone evaluator's code path, so on the
+    evaluator's seeds a checkpoint flies the courses its milestones were scored on. ``env`` (an id,
+    spec or factory) replaces the env the checkpoint was trained on. Module level, so that a
+    process pool can run it."""
+    agent = GRUA3C.load(path, env=env, averaged=averaged)
+    env = make_env(agent.env_spec)
+    if level is not None:
+        set_env_level(env, level)
+    try:
+        result = evaluate_policy(agent.model, env, int(episodes), int(seed_base))
+    finally:
+        env.close()
+    return {k: result[k] for k in ("success_rate", "return", "length", "successes")}
 
 
 def _read(path: Path) -> dict:
