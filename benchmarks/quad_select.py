@@ -28,7 +28,7 @@ import argparse
 import json
 import multiprocessing as mp
 import sys
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -72,19 +72,29 @@ def select_run(run: Path, first: int, last: int, validation: int, level: int, pr
                env=None, workers: int = 1) -> dict:
     """Every candidate's validation result, the pick, and the pick on the evaluation courses
     (``workers`` > 1: the candidates fly in that many spawned processes, one torch thread each)."""
+    if workers < 1:
+        raise ValueError(f"workers={workers!r} must be >= 1")
     found = snapshots(run, first, last)
     meta = load_run(run)
     milestones = meta["evaluations"]
     episodes_eval = len(milestones[0]["successes"]) if milestones else 50
     jobs = [(episodes, path, averaged) for episodes, path in found for averaged in (False, True)]
     bar = tqdm(total=len(jobs), desc=f"validate {run}", disable=not progress)
-    with _pool(workers) as pool:
-        futures = [pool.submit(fly, path, averaged, validation, VALIDATION_SEED_BASE, level, env)
-                   for _, path, averaged in jobs]
-        for future in futures:
-            future.add_done_callback(lambda _: bar.update())
-        candidates = [{"episodes": episodes, "averaged": averaged, "path": str(path), "validation": f.result()}
-                      for (episodes, path, averaged), f in zip(jobs, futures)]
+    args = [(path, averaged, validation, VALIDATION_SEED_BASE, level, env) for _, path, averaged in jobs]
+    if workers == 1:
+        results = []
+        for a in args:
+            results.append(fly(*a))
+            bar.update()
+    else:
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=torch.set_num_threads,
+                                 initargs=(1,)) as pool:
+            futures = [pool.submit(fly, *a) for a in args]
+            for future in futures:
+                future.add_done_callback(lambda _: bar.update())
+            results = [f.result() for f in futures]
+    candidates = [{"episodes": episodes, "averaged": averaged, "path": str(path), "validation": result}
+                  for (episodes, path, averaged), result in zip(jobs, results)]
     bar.close()
     chosen = pick(candidates)
     evaluation = fly(Path(chosen["path"]), chosen["averaged"], episodes_eval, EVAL_SEED_BASE, level, env)
@@ -99,31 +109,6 @@ def select_run(run: Path, first: int, last: int, validation: int, level: int, pr
                 "averaged": at_last.get("averaged", {}).get("success_rate"),
                 "raw_successes": at_last["successes"],
                 "averaged_successes": at_last.get("averaged", {}).get("successes")}}
-
-
-class _InProcess:
-    """``concurrent.futures``-like executor that runs each call at once, in this process."""
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-    @staticmethod
-    def submit(fn, *args):
-        future = Future()
-        future.set_result(fn(*args))
-        return future
-
-
-def _pool(workers: int):
-    if workers < 1:
-        raise ValueError(f"workers={workers!r} must be >= 1")
-    if workers == 1:
-        return _InProcess()
-    return ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=torch.set_num_threads,
-                               initargs=(1,))
 
 
 def pooled(results: list[dict], key) -> tuple[float, float, float] | None:
