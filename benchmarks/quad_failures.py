@@ -3,6 +3,7 @@
     python benchmarks/quad_failures.py --runs benchmarks/checkpoints/quad_gru_a3c_cl_n20
     python benchmarks/quad_failures.py --runs runs/quad_gru_a3c_cl_n20_f4/0 --episodes 50
     python benchmarks/quad_failures.py --runs R --max-forward 0.0   # the same policy flown slower
+    python benchmarks/quad_failures.py --runs R --no-movers         # the same courses without the movers
 
 Each run (a ``navzoo train`` folder, or a checkpoint folder holding its ``config.yaml``)
 flies ``--episodes`` deterministic episodes on ``--level`` (4) with reset seeds from
@@ -27,7 +28,9 @@ from memory.
 
 ``--max-forward A`` caps the policy's forward-speed action at A (in its [-1, 1] range, so
 0.0 is the middle of the env's speed range) before each step, everything else unchanged:
-whether the same policy would hit fewer movers if it flew slower.
+whether the same policy would hit fewer movers if it flew slower. ``--no-movers`` flies the
+same courses with ``movers=False`` (the static obstacles of each course unchanged), whatever
+the run was trained on: how much of a policy's level-4 failure the movers cause.
 """
 
 from __future__ import annotations
@@ -74,14 +77,25 @@ def capped(action, max_forward: float | None) -> np.ndarray:
     return action
 
 
+def flight_kwargs(env_kwargs: dict, level: int, movers: bool | None = None) -> dict:
+    """The env kwargs a failure-table flight uses: the run's, on ``level``, with ``movers`` if it is not None."""
+    if movers is not None and not isinstance(movers, bool):
+        raise ValueError(f"movers={movers!r} must be True, False or None")
+    kwargs = {**env_kwargs, "level": level}
+    if movers is not None:
+        kwargs["movers"] = movers
+    return kwargs
+
+
 def fly(run: str | Path, episodes: int, level: int = 4, seed_base: int = SEED_BASE, progress: bool = True,
-        max_forward: float | None = None) -> list:
+        max_forward: float | None = None, movers: bool | None = None) -> list:
     """One record per episode: outcome, hit, and for a mover hit the steps of the last 2 s with it in view
     (``in_view``), its absolute bearing (deg) at the hit (``hit_bearing``), whether that lies outside
     half the field of view (``from_side``), the steps of the last 2 s whose image showed any of its pixels
-    (``in_image``) and whether the image the last action was chosen on showed none (``absent_last``)."""
+    (``in_image``) and whether the image the last action was chosen on showed none (``absent_last``).
+    ``movers`` overrides the run's ``movers`` env setting (None: as it was trained)."""
     spec, env_kwargs, _, _ = spec_from_run(run)
-    env = gym.make("QuadDepthAvoid-v0", **{**env_kwargs, "level": level})
+    env = gym.make("QuadDepthAvoid-v0", **flight_kwargs(env_kwargs, level, movers))
     policy = make_policy(spec, env)
     layout = env.unwrapped.state_layout
     q = slice(layout.index("qx"), layout.index("qw") + 1)
@@ -161,6 +175,8 @@ def main(argv=None) -> int:
     ap.add_argument("--level", type=int, default=4)
     ap.add_argument("--max-forward", type=float, default=None,
                     help="cap the forward-speed action at this value in [-1, 1] (default: no cap)")
+    ap.add_argument("--no-movers", action="store_true",
+                    help="fly the same courses with the movers removed (movers=False), whatever the run was trained on")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "quad_failures.md")
     args = ap.parse_args(argv)
     if args.episodes < 1:
@@ -180,8 +196,11 @@ def main(argv=None) -> int:
              " | other (time-out, out of bounds, flipped) |",
              "|---|---:|---:|---:|" + "---:|" * len(OBSTACLE_KINDS) + "---:|---:|---:|---:|---:|"]
     cap = "" if args.max_forward is None else f" (forward action <= {args.max_forward:g})"
+    cap += " (no movers)" if args.no_movers else ""
+    movers = False if args.no_movers else None
     for run in args.runs:
-        lines.append(table_row(f"{run}{cap}", fly(run, args.episodes, args.level, max_forward=args.max_forward)))
+        lines.append(table_row(f"{run}{cap}", fly(run, args.episodes, args.level, max_forward=args.max_forward,
+                                                  movers=movers)))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

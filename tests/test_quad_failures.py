@@ -105,3 +105,25 @@ def test_capped_flights_send_the_capped_action_to_the_env(monkeypatch):
     forward = np.array([a[0] for a in sent])
     assert forward.max() <= -0.5 + 1e-6
     assert np.abs(np.array([a[1] for a in sent])).max() > 0.0  # the yaw action still comes from the policy
+
+
+def test_no_movers_flies_the_same_courses_without_them(monkeypatch):
+    from navzoo.envs.quad import env as quad_env
+
+    qf = load_benchmark("quad_failures")
+    assert qf.flight_kwargs({"level": 1, "movers": True}, 4) == {"level": 4, "movers": True}
+    assert qf.flight_kwargs({"level": 1}, 4, movers=False) == {"level": 4, "movers": False}
+    with pytest.raises(ValueError, match="movers='no'"):
+        qf.flight_kwargs({}, 4, movers="no")
+    counts, original = [], quad_env.QuadDepthAvoidEnv.reset
+
+    def record(self, *args, **kwargs):
+        out = original(self, *args, **kwargs)
+        counts.append(len(self._movers))
+        return out
+
+    monkeypatch.setattr(quad_env.QuadDepthAvoidEnv, "reset", record)
+    with_movers = qf.fly(CHECKPOINT, 1, level=4, progress=False)
+    without = qf.fly(CHECKPOINT, 1, level=4, progress=False, movers=False)
+    assert counts == [3, 0] and len(with_movers) == len(without) == 1
+    assert without[0]["hit"] != "mover"
