@@ -39,6 +39,22 @@ def test_cells_pin_the_test_world_over_training_randomisation(tmp_path):
     assert result["env_kwargs"] == trained_on  # the training keywords are kept on record
 
 
+def test_quad_suites_pin_the_movers(tmp_path):
+    from navzoo.envs.quad.config import QuadConfig
+
+    assert QuadConfig().movers is True  # quad_levels flies the env's default world
+    with_movers, static = get_suite("quad_levels"), get_suite("quad_levels_static")
+    assert [c.name for c in static.cells] == [c.name for c in with_movers.cells]
+    assert all(c.env_kwargs["movers"] is True for c in with_movers.cells)
+    assert all(c.env_kwargs["movers"] is False for c in static.cells)
+    assert static.seeds(3) == with_movers.seeds(3)  # the same level-4 courses, without the movers
+    trained_without = {"level": 1, "movers": False, "depth_frames": 4}
+    _, path = evaluate("quad_levels_small", {"kind": "random"}, "r", env_kwargs=trained_without, episodes=1,
+                       workers=0, out_dir=tmp_path, progress=False)
+    cells = json.loads(path.read_text())["cell_env_kwargs"]
+    assert cells["level_4"] == {**trained_without, "level": 4, "movers": True}
+
+
 def test_cell_metrics_on_hand_made_records():
     recs = [
         {"outcome": "success", "time": 10.0, "path_length": 5.0, "min_obstacle_dist": 0.5, "jerk": 1.0,

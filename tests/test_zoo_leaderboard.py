@@ -61,6 +61,9 @@ def test_bad_result_files_are_named(tmp_path):
     (d / "x.json").write_text(json.dumps({"suite": "toy"}))
     with pytest.raises(ValueError, match="lacks"):
         load_results(tmp_path / "r")
+    (d / "x.json").write_text(json.dumps({"experiment": "e", "seed": 0, "candidates": []}))  # not a suite result
+    (d / "y.json").write_text(json.dumps(fake_result("a", 0, {c: 0.5 for c in CELLS})))
+    assert list(load_results(tmp_path / "r")) == ["toy"] and len(load_results(tmp_path / "r")["toy"]["a"]) == 1
     with pytest.raises(ValueError, match="no result files"):
         write_leaderboard(tmp_path / "empty", tmp_path / "L.md")
 

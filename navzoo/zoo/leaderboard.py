@@ -34,13 +34,18 @@ _FAILURES = ("collision_rate", "out_of_bounds_rate", "flipped_rate", "timeout_ra
 
 
 def load_results(results_dir: str | Path) -> dict[str, dict[str, list[dict]]]:
-    """{suite: {experiment: [result per seed]}} from ``<results_dir>/<suite>/*.json``."""
+    """{suite: {experiment: [result per seed]}} from ``<results_dir>/<suite>/*.json``.
+
+    A JSON file without a ``suite`` key is another benchmark's record (``quad_select``'s
+    candidate lists, say) and is left out; one with it must be a whole suite result."""
     out: dict[str, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
     for path in sorted(Path(results_dir).glob("*/*.json")):
         try:
             data = json.loads(path.read_text())
         except json.JSONDecodeError as exc:
             raise ValueError(f"result file {path} is not valid JSON: {exc}") from None
+        if not isinstance(data, dict) or "suite" not in data:
+            continue
         if not {"suite", "experiment", "seed", "cells"} <= data.keys():
             raise ValueError(f"result file {path} lacks suite/experiment/seed/cells")
         out[data["suite"]][data["experiment"]].append(data)

@@ -15,7 +15,11 @@ randomise: the nav cells fix ``obstacle_speed_jitter`` to 0 and ``obstacle_motio
 ``linear``, so that an agent trained on jittered speeds meets the same test worlds as DWA.
 
 ``quad_levels``: QuadDepthAvoid-v0 at each curriculum level 1-4 (cells ``level_<k>``),
-100 episodes each; ``quad_levels_small`` has 10.
+100 episodes each, with the env's movers at level 4 (``movers=True`` pinned, so a policy
+trained without them still meets them); ``quad_levels_small`` has 10.
+``quad_levels_static`` is the same levels and seeds with ``movers=False``: level 4 without
+the three crossing obstacles (ours, not the paper's), each course otherwise the same, so its
+``level_4`` cell flies ``quad_levels``' level-4 courses without the movers.
 """
 
 from __future__ import annotations
@@ -67,8 +71,8 @@ def _nav_cells() -> tuple:
     return tuple(cells)
 
 
-def _quad_cells() -> tuple:
-    return tuple(Cell(f"level_{k}", {"level": k}) for k in (1, 2, 3, 4))
+def _quad_cells(movers: bool = True) -> tuple:
+    return tuple(Cell(f"level_{k}", {"level": k, "movers": movers}) for k in (1, 2, 3, 4))
 
 
 SUITES = {
@@ -76,6 +80,7 @@ SUITES = {
     "nav_paper_small": Suite("nav_paper_small", "DynamicObstacleNav-v0", _nav_cells(), episodes=10),
     "quad_levels": Suite("quad_levels", "QuadDepthAvoid-v0", _quad_cells(), episodes=100),
     "quad_levels_small": Suite("quad_levels_small", "QuadDepthAvoid-v0", _quad_cells(), episodes=10),
+    "quad_levels_static": Suite("quad_levels_static", "QuadDepthAvoid-v0", _quad_cells(movers=False), episodes=100),
 }
 
 
