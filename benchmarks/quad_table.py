@@ -99,8 +99,9 @@ def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
 def load_run(run: Path) -> dict:
     cfg = OmegaConf.load(run / "config.yaml")
     evaluations = json.loads((run / "evaluations.json").read_text())
+    movers = bool(OmegaConf.select(cfg, "env.kwargs.movers", default=True))  # the env's default: level 4 has movers
     return {"experiment": str(cfg.name), "seed": int(cfg.seed), "env_id": str(cfg.env.id),
-            "level": cfg.agent.evaluation.level, "evaluations": evaluations}
+            "level": cfg.agent.evaluation.level, "movers": movers, "evaluations": evaluations}
 
 
 def load_views(run: Path) -> list[dict]:
@@ -124,7 +125,8 @@ def load_result(path: Path) -> dict:
                     "successes": [o["outcome"] == "success" for o in c["raw"]]}
                    for key, c in data["cells"].items()]
     return {"experiment": data["experiment"], "seed": int(data["seed"]), "env_id": data["env_id"],
-            "level": data["eval_level"], "evaluations": sorted(evaluations, key=lambda e: e["milestone"])}
+            "level": data["eval_level"], "movers": bool(data.get("movers", True)),
+            "evaluations": sorted(evaluations, key=lambda e: e["milestone"])}
 
 
 def finished(run: Path) -> bool:
@@ -138,6 +140,8 @@ def finished(run: Path) -> bool:
 
 def result_file(run: dict) -> dict:
     """A leaderboard-format result: one cell per milestone, raw outcomes success / failure."""
+    movers = run.get("movers", True)
+    world = "" if movers else " without the movers (movers=False)"
     cells = {}
     for e in sorted(run["evaluations"], key=lambda e: e["milestone"]):
         cells[f"after_{e['milestone']}"] = {
@@ -147,8 +151,8 @@ def result_file(run: dict) -> dict:
         }
     return {"suite": SUITE, "env_id": run["env_id"], "experiment": run["experiment"], "seed": run["seed"],
             "episodes_per_cell": len(run["evaluations"][0]["successes"]) if run["evaluations"] else 0,
-            "eval_level": run["level"], "cells": cells,
-            "note": "success on the top level after N training episodes (evaluator, seeds from 5,000,000)"}
+            "eval_level": run["level"], "movers": movers, "cells": cells,
+            "note": f"success on the top level{world} after N training episodes (evaluator, seeds from 5,000,000)"}
 
 
 def by_experiment(runs: list[dict]) -> dict[str, list[dict]]:

@@ -148,3 +148,20 @@ def test_a_weight_average_is_ordered_right_after_its_experiment():
     order = list(bench.by_experiment([{"experiment": n} for n in names]))
     assert order == ["quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_averaged",
                      "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_f8", "quad_a2c", "unlisted", "unlisted_averaged"]
+
+
+def test_a_run_without_movers_is_recorded_as_such(tmp_path):
+    bench = load_script()
+    root = tmp_path / "runs"
+    static = fake_run(root, "quad_gru_a3c_cl_static", 0, [0.5, 0.9])
+    config = static / "config.yaml"
+    config.write_text(config.read_text().replace("  id: QuadDepthAvoid-v0\n",
+                                                 "  id: QuadDepthAvoid-v0\n  kwargs:\n    movers: false\n"))
+    default = fake_run(root, "quad_gru_a3c_cl", 0, [0.5, 0.9])
+    bench.main(["--runs", str(static), str(default), "--results", str(tmp_path / "results")])
+    folder = tmp_path / "results" / "quad_top_level"
+    data = json.loads((folder / "quad_gru_a3c_cl_static__seed0.json").read_text())
+    assert data["movers"] is False and "without the movers" in data["note"]
+    assert bench.load_result(folder / "quad_gru_a3c_cl_static__seed0.json")["movers"] is False
+    data = json.loads((folder / "quad_gru_a3c_cl__seed0.json").read_text())
+    assert data["movers"] is True and "without" not in data["note"]
