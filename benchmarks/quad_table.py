@@ -212,8 +212,14 @@ def variants_table(runs: list[dict]) -> str:
     lines = ["| experiment | seeds | " + " | ".join(f"after {m}" for m in milestones) + " |",
              "|---|---:|" + "---|" * len(milestones)]
     for e, rs in by_experiment(runs).items():
-        lines.append(f"| {e} | {len(rs)} | " + " | ".join(_cell(pooled(rs, m)) for m in milestones) + " |")
+        lines.append(f"| {e}{world_tag(rs)} | {len(rs)} | " + " | ".join(_cell(pooled(rs, m)) for m in milestones)
+                     + " |")
     return "\n".join(lines)
+
+
+def world_tag(seed_runs: list[dict]) -> str:
+    """" (no movers)" for an experiment flown on level 4 without the movers, else ""."""
+    return "" if all(r.get("movers", True) for r in seed_runs) else " (no movers)"
 
 
 def plot(runs: list[dict], path: Path) -> None:
@@ -295,7 +301,8 @@ def main(argv=None) -> str:
         f"{len(runs[0]['evaluations'][0]['successes'])} "
         "deterministic episodes per milestone and seed.\n\n"
         "## Headline experiments (the shape of the paper's Table 2)\n\n" + md + "\n\n"
-        "## Every experiment\n\n" + variants_table(runs) + "\n")
+        "## Every experiment\n\n" "Level 4 has the env's three movers except in the rows marked \"(no movers)\" "
+        "(trained and evaluated with `movers=False`).\n\n" + variants_table(runs) + "\n")
     plot(runs, args.results / f"{SUITE}_curve.png")
     print(md)
     return md

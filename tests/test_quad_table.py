@@ -165,3 +165,6 @@ def test_a_run_without_movers_is_recorded_as_such(tmp_path):
     assert bench.load_result(folder / "quad_gru_a3c_cl_static__seed0.json")["movers"] is False
     data = json.loads((folder / "quad_gru_a3c_cl__seed0.json").read_text())
     assert data["movers"] is True and "without" not in data["note"]
+    rows = bench.variants_table([bench.load_result(p) for p in sorted(folder.glob("*.json"))]).splitlines()
+    assert any(r.startswith("| quad_gru_a3c_cl_static (no movers) | 1 |") for r in rows)
+    assert any(r.startswith("| quad_gru_a3c_cl | 1 |") for r in rows)
