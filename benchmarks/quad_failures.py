@@ -195,11 +195,11 @@ def main(argv=None) -> int:
              + " | mover in view | mover from the side | mover in the image | mover absent from the last image"
              " | other (time-out, out of bounds, flipped) |",
              "|---|---:|---:|---:|" + "---:|" * len(OBSTACLE_KINDS) + "---:|---:|---:|---:|---:|"]
-    cap = "" if args.max_forward is None else f" (forward action <= {args.max_forward:g})"
-    cap += " (no movers)" if args.no_movers else ""
+    tag = "" if args.max_forward is None else f" (forward action <= {args.max_forward:g})"
+    tag += " (no movers)" if args.no_movers else ""
     movers = False if args.no_movers else None
     for run in args.runs:
-        lines.append(table_row(f"{run}{cap}", fly(run, args.episodes, args.level, max_forward=args.max_forward,
+        lines.append(table_row(f"{run}{tag}", fly(run, args.episodes, args.level, max_forward=args.max_forward,
                                                   movers=movers)))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines) + "\n")
