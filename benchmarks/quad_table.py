@@ -72,7 +72,9 @@ ORDER = ["quad_a3c", "quad_gru_a3c", "quad_gru_a3c_cl", "quad_a3c_n20", "quad_gr
          "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_clip200", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_env2",
          "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_env2_select", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_env2_gae",
          "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_static",
-         "quad_a3c_n20_f4_mreg_n10_ln", "quad_gru_a3c_n20_f4_mreg_n10_ln", "quad_a2c", "quad_recurrent_ppo"]
+         "quad_a3c_n20_f4_mreg_n10_ln", "quad_gru_a3c_n20_f4_mreg_n10_ln",
+         "quad_a3c_n20_f4_mreg_n10_ln_static", "quad_gru_a3c_n20_f4_mreg_n10_ln_static", "quad_a2c",
+         "quad_recurrent_ppo"]
 # the columns of the Table-2-shaped table and the curves: the paper's three agents at its
 # parameters (n = 5) and at n = 20, the curriculum variant with the best pooled final
 # success over three or more seeds (_n20_f4_mreg_n10_ln_mpred) and the chain it modifies
