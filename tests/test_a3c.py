@@ -922,7 +922,8 @@ def test_sb3_milestone_evaluation_normalises_observations_like_training(tmp_path
 
 
 @pytest.mark.parametrize("name", ["quad_gru_a3c_cl", "quad_gru_a3c_cl_n20", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln",
-                                  "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_static"])
+                                  "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred",
+                                  "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_static"])
 def test_shipped_quad_checkpoints_load_and_act_on_their_env(name):
     """The pretrained GRU-A3C + CL models stay under 5 MB and act on the env they name."""
     from .zoo_helpers import ROOT
