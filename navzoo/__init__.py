@@ -7,7 +7,7 @@ Importing the package registers every navzoo environment with Gymnasium (idempot
 
 from navzoo.envs import NAVZOO_IDS, register_envs
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 __all__ = ["__version__", "register_envs", "NAVZOO_IDS"]
 
 register_envs()

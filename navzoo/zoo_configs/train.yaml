@@ -1,5 +1,5 @@
 # navzoo train: compose an env, an agent, wrappers, callbacks and an experiment preset.
-#   navzoo train experiment=nav_td3 seed=3
+#   navzoo train experiment=nav_risk/td3 seed=3
 #   navzoo train -m seed=0,1,2      (parallel with the joblib launcher; hydra/launcher=navzoo_slurm for SLURM)
 defaults:
   - _self_  # first: the groups and the experiment preset override the values below
@@ -7,7 +7,7 @@ defaults:
   - agent: td3
   - wrappers: none
   - callbacks: default
-  - experiment: nav_td3
+  - experiment: nav_risk/td3
   - override hydra/launcher: navzoo_joblib  # -m sweeps run in parallel local processes
 
 seed: 0
@@ -18,6 +18,8 @@ resume: true
 torch_threads: 1
 
 hydra:
+  # research variants of the presets live in a checkout's experiments/<paper>/configs/experiment/
+  # (not in the wheel); navzoo train adds them to hydra.searchpath when run from a checkout
   job:
     chdir: false
   run:

@@ -145,7 +145,7 @@ def load_cnn(path: str, val_folder: str):
     if "residual_var" not in extra:  # checkpoints written before it was stored: compute it on validation
         from navzoo.envs.gravity.dataset import load_dataset
         from navzoo.estimators.attitude.gravity_net import predict
-        from navzoo.zoo.train_gravity import residual_variance
+        from navzoo.zoo.trainers.supervised import residual_variance
 
         val = load_dataset(val_folder)
         extra["residual_var"] = residual_variance(predict(model, val["images"])[0], val["gravity"])

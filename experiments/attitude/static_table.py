@@ -40,7 +40,7 @@ def rejection_curve(run: dict, keeps=KEEPS) -> list[dict]:
 
     from navzoo.envs.gravity.dataset import load_dataset
     from navzoo.estimators.attitude.gravity_net import load_checkpoint, predict, rejection_score_cov
-    from navzoo.zoo.train_gravity import attitude_mae
+    from navzoo.zoo.trainers.supervised import attitude_mae
 
     run_dir = Path(run["run_dir"])
     cfg = OmegaConf.load(run_dir / "config.yaml")

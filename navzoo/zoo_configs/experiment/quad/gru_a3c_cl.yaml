@@ -1,0 +1,25 @@
+# @package _global_
+# GRU-A3C + the level curriculum (1 -> 4, promoted at 75 % success over 100 episodes); movers kept.
+# Produced: results/quad_top_level/quad_gru_a3c_cl_n20_f4_mreg_n10_ln__seed*.json
+name: quad/gru_a3c_cl
+defaults:
+  - override /env: quad
+  - override /agent: gru_a3c
+  - override /wrappers: none
+  - override /callbacks: default
+env:
+  kwargs:
+    level: 1
+    depth_frames: 4
+agent:
+  model:
+    n_steps: 10
+    learning_rate: 0.0002
+    lr_schedule: linear
+    layer_norm: true
+    mean_reg: 0.001
+  curriculum:
+    levels: [1, 2, 3, 4]
+    promote: 0.75
+    demote: null
+    window: 100

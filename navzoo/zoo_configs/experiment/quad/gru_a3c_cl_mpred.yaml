@@ -1,0 +1,29 @@
+# @package _global_
+# GRU-A3C + curriculum + an auxiliary head predicting the movers' next state; movers kept.
+# Produced: results/quad_top_level/quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred__seed*.json
+name: quad/gru_a3c_cl_mpred
+defaults:
+  - override /env: quad
+  - override /agent: gru_a3c
+  - override /wrappers: none
+  - override /callbacks: default
+env:
+  kwargs:
+    level: 1
+    depth_frames: 4
+    info_movers: 3
+agent:
+  model:
+    n_steps: 10
+    learning_rate: 0.0002
+    lr_schedule: linear
+    layer_norm: true
+    mover_prediction: 3
+    mover_coef: 0.2
+    weight_averaging: 0.995
+    mean_reg: 0.001
+  curriculum:
+    levels: [1, 2, 3, 4]
+    promote: 0.75
+    demote: null
+    window: 100
