@@ -9,14 +9,14 @@ and runs each method on the same recording:
 
 All filters start at the true initial attitude (hovering at the route's start). The
 CNNs are the trained checkpoints of ``gravity_regression`` / ``gravity_mle_faithful``
-(default: the shipped seed-0 ones in ``benchmarks/checkpoints``; ``--mle`` takes the plain
+(default: the shipped seed-0 ones in ``checkpoints/attitude``; ``--mle`` takes the plain
 ``gravity_mle`` one; their R and rejection threshold come from the validation split). The fixed R of DGSphere and of the
 accelerometer (Gyro+Acc) are measured on a separate calibration flight (seed 4,000,000),
 never on the evaluation flights.
-Writes ``benchmarks/results/attitude_flight.json`` / ``.md`` and
-``attitude_flight.png`` (estimated vs true roll and pitch over time, first flight).
+Writes ``results/attitude_flight.json`` (``navzoo leaderboard`` makes the table of it) and
+``results/figures/attitude_flight.png`` (estimated vs true roll and pitch over time, first flight).
 
-    python benchmarks/attitude_flight_table.py [--flights 3] [--duration 180]
+    python experiments/attitude/flight_table.py [--flights 3] [--duration 180]
 """
 
 from __future__ import annotations
@@ -156,16 +156,16 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--flights", type=int, default=3)
     ap.add_argument("--duration", type=float, default=180.0, help="seconds per flight")
-    ap.add_argument("--mle", default="benchmarks/checkpoints/gravity_mle_faithful/final_model.pt",
+    ap.add_argument("--mle", default="checkpoints/attitude/gravity_mle_faithful/final_model.pt",
                     help="MLE checkpoint (default: the shipped faithful seed-0 one; or runs/gravity_mle/S/...)")
-    ap.add_argument("--regression", default="benchmarks/checkpoints/gravity_regression/final_model.pt")
+    ap.add_argument("--regression", default="checkpoints/attitude/gravity_regression/final_model.pt")
     ap.add_argument("--val", default="data/gravity/64px/val", help="validation split (for old checkpoints)")
-    ap.add_argument("--out", default="benchmarks/results")
+    ap.add_argument("--out", default="results")
     args = ap.parse_args(argv)
     import torch
 
     torch.set_num_threads(1)
-    Path(args.out).mkdir(parents=True, exist_ok=True)
+    (Path(args.out) / "figures").mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     mle, mle_extra = load_cnn(args.mle, args.val)
     reg, reg_extra = load_cnn(args.regression, args.val)
@@ -187,7 +187,7 @@ def main(argv: list[str] | None = None) -> int:
             counts.setdefault(name, []).append(c)
         if first is None:
             first = flight
-            plot(flight, est, Path(args.out) / "attitude_flight.png")
+            plot(flight, est, Path(args.out) / "figures" / "attitude_flight.png")
     rows = {name: {"mae_roll": float(np.mean([v[0] for v in vals])), "mae_pitch": float(np.mean([v[1] for v in vals])),
                    "per_flight": vals, "updates_accepted_offered": counts[name], "paper": PAPER[name]}
             for name, vals in per_flight.items()}
@@ -198,30 +198,7 @@ def main(argv: list[str] | None = None) -> int:
             "mle_extra": mle_extra, "regression_extra": reg_extra, "seconds": time.perf_counter() - t0}
     out = Path(args.out)
     (out / "attitude_flight.json").write_text(json.dumps({"rows": rows, "meta": meta}, indent=1))
-    best = min(rows, key=lambda n: rows[n]["mae_roll"] + rows[n]["mae_pitch"])
-    lines = ["<!-- leaderboard -->", "## attitude_flight", "",
-             f"GravityFromImage-v0 flight mode: {args.flights} flights of {args.duration:.0f} s on evaluation seeds "
-             f"{EVAL_SEED}+ (square street route, 6 m/s with weaving, IMU 100 Hz with 0.1 rad/s and 0.1 m/s^2 white "
-             "noise, camera 10 Hz, 32-channel LiDAR 5 Hz). MAE in degrees over every IMU sample, mean over flights; "
-             "final = error at the end of the flight. Built by `python benchmarks/attitude_flight_table.py`.", "",
-             "| method | MAE roll | MAE pitch | final roll | final pitch | paper roll / pitch |",
-             "|---|---|---|---|---|---|"]
-    for name, row in rows.items():
-        fr = np.mean([v[2] for v in row["per_flight"]])
-        fp = np.mean([v[3] for v in row["per_flight"]])
-        paper = "{:.3f} / {:.3f}".format(*row["paper"]) if row["paper"] else "-"
-        mark = "**" if name == best else ""
-        lines.append(f"| {mark}{name}{mark} | {row['mae_roll']:.3f} | {row['mae_pitch']:.3f} | {fr:.2f} | {fp:.2f} | "
-                     f"{paper} |")
-    lines += ["", f"Lowest roll + pitch MAE: **{best}**. Fixed R measured on a calibration flight (seed "
-              f"{CALIBRATION_SEED}, not an evaluation flight): DGSphere sigma {dgs_sigma:.3f} deg, accelerometer "
-              f"as gravity sigma {acc_sigma:.2f} deg. MLE: R = {mle_extra.get('cov_scale', 1):.3g} x S, rejection "
-              f"above 1.2 x {mle_extra.get('reject_threshold', float('nan')):.2e}; regression: R = "
-              f"{reg_extra['residual_var']:.2e} I (validation residuals).", "",
-              "![estimated vs true attitude](results/attitude_flight.png)", ""]
-    text = "\n".join(lines)
-    (out / "attitude_flight.md").write_text(text)
-    print(text)
+    print(f"wrote {out / 'attitude_flight.json'}; navzoo leaderboard rebuilds results/tables/attitude.md")
     return 0
 
 

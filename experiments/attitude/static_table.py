@@ -2,12 +2,12 @@
 
 Reads ``runs/gravity_mle/<seed>/eval.json`` and ``runs/gravity_regression/<seed>/eval.json``
 (written by ``navzoo train experiment=gravity_mle seed=S`` and the regression twin) and
-writes ``benchmarks/results/attitude_static.json`` and ``.md``: MAE roll / pitch (deg) on
+writes ``results/attitude_static.json`` (``navzoo leaderboard`` makes the table of it): MAE roll / pitch (deg) on
 the 1,000-frame test split (dataset seed 2, disjoint from training and validation) for
 MLE with rejection, MLE without, regression and the statistics baseline, mean over
 training seeds with the per-seed values, and the fraction of frames kept by rejection.
 
-    python benchmarks/gravity_static_table.py [--runs runs] [--out benchmarks/results]
+    python experiments/attitude/static_table.py [--runs runs] [--out results]
 """
 
 from __future__ import annotations
@@ -101,37 +101,6 @@ def variant_label(run: dict) -> str:
             + (", faithful" if model.get("faithful", False) else ""))
 
 
-def _cell(values) -> str:
-    v = [x for x in values if x is not None]
-    if not v:
-        return "-"
-    text = f"{np.mean(v):.2f}"
-    return text + (f" ({', '.join(f'{x:.2f}' for x in v)})" if len(v) > 1 else "")
-
-
-def markdown(rows: dict, mle: list[dict]) -> str:
-    lines = ["<!-- leaderboard -->", "## attitude_static", "",
-             "GravityFromImage-v0 static test split (1,000 frames, dataset seed 2; training 10,000 frames seed 0, "
-             "validation 1,000 seed 1), 30 training epochs unless a row says otherwise. MAE in degrees, mean over "
-             "training seeds (per-seed values in brackets). "
-             "Built by `python benchmarks/gravity_static_table.py`.", "",
-             "| method | seeds | MAE roll | MAE pitch | kept | paper roll / pitch |", "|---|---:|---|---|---|---|"]
-    for name, row in rows.items():
-        kept = _cell(row["kept"]) if "kept" in row else "1.00"
-        base = name.split(" [")[0]
-        paper = "{:.3f} / {:.3f}".format(*PAPER[base]) if base in PAPER and base == name else "-"
-        lines.append(f"| {name} | {len(row['seeds'])} | {_cell(row['roll'])} | {_cell(row['pitch'])} | {kept} | "
-                     f"{paper} |")
-    if mle:
-        thresholds = ", ".join(f"{r['reject_threshold']:.2e}" for r in mle)
-        lines += ["", f"\"MLE with rejection\": the paper's threshold on sqrt(S00 S11 S22), {thresholds}. The "
-                  "\"keep x %\" rows set the threshold to the validation quantile keeping x % of the validation "
-                  "frames (the paper's rejection kept 79.5 % of its synthetic test set); \"kept\" is the fraction "
-                  "of test frames kept. Covariance scale for the EKF (validation NIS): "
-                  + ", ".join(f"{r['cov_scale']:.3g}" for r in mle) + "."]
-    return "\n".join(lines) + "\n"
-
-
 def example_frames(run: dict, path: Path, n: int = 8) -> None:
     """Test frames upscaled with the true (red) and the MLE net's (green) horizon drawn in."""
     import cv2
@@ -158,7 +127,7 @@ def example_frames(run: dict, path: Path, n: int = 8) -> None:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--runs", default="runs")
-    p.add_argument("--out", default="benchmarks/results")
+    p.add_argument("--out", default="results")
     args = p.parse_args(argv)
     runs, out = Path(args.runs), Path(args.out)
     mle, regression = load_runs(runs, "gravity_mle"), load_runs(runs, "gravity_regression")
@@ -177,13 +146,13 @@ def main(argv: list[str] | None = None) -> int:
             run["rejection_curve"] = rejection_curve(run)
         rows.update(build_table(v_mle, v_reg, label=variant_label(v_mle[0])))
     out.mkdir(parents=True, exist_ok=True)
-    (out / "attitude_static.json").write_text(json.dumps({"rows": rows, "paper": PAPER}, indent=1))
-    text = markdown(rows, mle)
+    mle_runs = [{k: r[k] for k in ("seed", "reject_threshold", "cov_scale")} for r in mle]
+    data = {"rows": rows, "paper": PAPER, "mle_runs": mle_runs}
+    (out / "attitude_static.json").write_text(json.dumps(data, indent=1))
     if mle:
-        example_frames(mle[0], out / "attitude_static_frames.png")
-        text += ("\n![test frames: true horizon red, MLE estimate green](results/attitude_static_frames.png)\n")
-    (out / "attitude_static.md").write_text(text)
-    print(text)
+        (out / "figures").mkdir(exist_ok=True)
+        example_frames(mle[0], out / "figures" / "attitude_static_frames.png")
+    print(f"wrote {out / 'attitude_static.json'}; navzoo leaderboard rebuilds results/tables/attitude.md")
     return 0
 
 

@@ -1,0 +1,46 @@
+"""Interval estimates the tables share: Wilson intervals of pooled episodes, rliable's bootstrap."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["wilson", "pooled_rate", "bootstrap_interval", "fmt_interval"]
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a binomial proportion (``nan`` for ``n = 0``)."""
+    if n == 0:
+        return math.nan, math.nan
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def pooled_rate(outcomes: list[bool]) -> tuple[float, float, float] | None:
+    """(rate, Wilson low, high) of the pooled episodes, or None when there are none."""
+    if not outcomes:
+        return None
+    return (float(np.mean(outcomes)), *wilson(int(sum(outcomes)), len(outcomes)))
+
+
+def bootstrap_interval(scores: np.ndarray, aggregate, reps: int, seed: int) -> tuple[float, float, float]:
+    """(point, low, high) of ``aggregate`` over a (runs, tasks) score matrix: rliable's stratified bootstrap."""
+    from rliable import library as rly
+
+    # rliable's StratifiedBootstrap draws from numpy's global generator (its random_state
+    # argument only reaches arch), so seed that, and restore it afterwards
+    state = np.random.get_state()  # noqa: NPY002 (the legacy global generator is what rliable uses)
+    np.random.seed(seed)  # noqa: NPY002
+    try:
+        point, ci = rly.get_interval_estimates({"x": scores}, lambda x: np.array([aggregate(x)]), reps=reps)
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
+    return float(point["x"][0]), float(ci["x"][0, 0]), float(ci["x"][1, 0])
+
+
+def fmt_interval(value: tuple[float, float, float] | None) -> str:
+    """``0.85 [0.81, 0.88]``, or ``-`` for no value."""
+    return "-" if value is None else f"{value[0]:.2f} [{value[1]:.2f}, {value[2]:.2f}]"
