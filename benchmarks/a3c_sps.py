@@ -3,7 +3,7 @@
 Each configuration trains a fresh agent (defaults of ``agent=gru_a3c``, level 1) for
 ``--steps`` environment steps after a ``--warmup``-step start (process start-up, env
 creation and the first updates are excluded: the rate is taken between the counters at
-the end of the warm-up and at the end). Writes ``benchmarks/results/a3c_sps.json``/``.md``.
+the end of the warm-up and at the end). Writes ``results/performance/a3c_sps.json``/``.md``.
 
     python benchmarks/a3c_sps.py                 # 1 and 2 workers, 4000 steps each
     python benchmarks/a3c_sps.py --workers 1,2,4 --steps 2000
@@ -17,7 +17,7 @@ import os
 import time
 from pathlib import Path
 
-DEFAULT_OUT = Path(__file__).resolve().parent / "results" / "a3c_sps.json"
+DEFAULT_OUT = Path(__file__).resolve().parents[1] / "results" / "performance" / "a3c_sps.json"
 
 
 def measure(n_workers: int, steps: int, warmup: int) -> dict:

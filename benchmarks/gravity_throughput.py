@@ -9,7 +9,7 @@
 * gravity-CNN inference on one torch thread (ms per image, batch 1);
 * DGSphere on one LiDAR sweep of the flight (ms per sweep).
 Design targets: >= 150 frames/s, EKF >= 10 kHz, CNN <= 5 ms (DESIGN.md).
-Writes ``benchmarks/results/gravity_throughput.json`` and ``.md``.
+Writes ``results/performance/gravity_throughput.json`` and ``.md``.
 
     python benchmarks/gravity_throughput.py [--runs 5] [--frames 1000]
 """
@@ -125,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--frames", type=int, default=1000)
     ap.add_argument("--samples", type=int, default=3000)
-    ap.add_argument("--out", default="benchmarks/results")
+    ap.add_argument("--out", default="results/performance")
     ap.add_argument("--child", nargs=3, metavar=("KIND", "N", "SEED"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:

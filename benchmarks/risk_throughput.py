@@ -8,7 +8,7 @@
 
 Targets (issue 4): tracker >= 2,000 scans/s, laser-mode wrapped env >= 1,000 steps/s.
 
-    python benchmarks/risk_throughput.py       # writes benchmarks/results/risk_throughput.json and .md
+    python benchmarks/risk_throughput.py       # writes results/performance/risk_throughput.json and .md
 """
 
 from __future__ import annotations
@@ -78,7 +78,7 @@ def main(argv: list[str] | None = None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--runs", type=int, default=5)
     p.add_argument("--steps", type=int, default=3000)
-    p.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "risk_throughput.json"))
+    p.add_argument("--out", default=str(ROOT / "results" / "performance" / "risk_throughput.json"))
     args = p.parse_args(argv)
     venv = gym.make_vec(ID, num_envs=64, vectorization_mode="vector_entry_point")
     venv = PassabilityVector(CollisionProbabilityVector(venv, mode="oracle"), mode="oracle")

@@ -8,7 +8,7 @@ directory, and reads the last ``charts/SPS`` value each run logged to TensorBoar
 performs 8x fewer updates per environment step: the figure is the throughput a user gets
 from ``env.n_envs``, not an algorithm-neutral comparison.
 
-    python benchmarks/sb3_sps.py            # writes benchmarks/results/sb3_sps.json and .md
+    python benchmarks/sb3_sps.py            # writes results/performance/sb3_sps.json and .md
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ def main(argv: list[str] | None = None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=10_000)
     p.add_argument("--sizes", default="1,8")
-    p.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "sb3_sps.json"))
+    p.add_argument("--out", default=str(ROOT / "results" / "performance" / "sb3_sps.json"))
     args = p.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",")]
     with tempfile.TemporaryDirectory() as tmp:

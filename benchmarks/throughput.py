@@ -28,7 +28,7 @@ Run it from the repository root::
     python benchmarks/throughput.py --check         # exit 1 when a threshold fails
 
 A Markdown table goes to stdout; all raw numbers, machine info, the command line and a
-timestamp go to ``--out`` (default ``benchmarks/results/throughput.json``), and the table with
+timestamp go to ``--out`` (default ``results/performance/throughput.json``), and the table with
 its summary to the same path with a ``.md`` suffix.
 """
 
@@ -66,7 +66,7 @@ DEFAULTS = {"runs": 5, "steps": 20000, "vector_steps": 2000, "sizes": "8,64,256"
 QUICK = {"runs": 2, "steps": 300, "vector_steps": 50, "sizes": "8", "peer_steps": 20, "warmup": 50, "quad_steps": 30}
 PEER_WARMUP = 10  # highway-env needs no compilation; a few steps load its modules
 MIN_SCALED_VECTOR_STEPS = 200
-DEFAULT_OUT = Path(__file__).resolve().parent / "results" / "throughput.json"
+DEFAULT_OUT = Path(__file__).resolve().parents[1] / "results" / "performance" / "throughput.json"
 
 
 # --------------------------------------------------------------------------- arguments
@@ -105,7 +105,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--warmup", type=int, help=f"untimed warm-up steps per configuration (default {DEFAULTS['warmup']})")
     p.add_argument("--seed", type=int, default=0, help="seed of the envs and of the random actions (default 0)")
     p.add_argument("--out", type=Path, default=DEFAULT_OUT,
-                   help="JSON output (default benchmarks/results/throughput.json next to this script)")
+                   help="JSON output (default results/performance/throughput.json next to this script)")
     p.add_argument("--quick", action="store_true",
                    help="tiny smoke run: runs=2, steps=300, vector-steps=50, sizes=8 (explicit options still win)")
     p.add_argument("--no-peer", action="store_true", help=f"skip the {PEER_ID} peer measurement")

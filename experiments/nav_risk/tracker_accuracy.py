@@ -1,7 +1,7 @@
 """Accuracy of the laser obstacle tracker on DynamicObstacleNav-v0's own noisy scans.
 
-    python benchmarks/tracker_accuracy.py                 # 3 episodes x 500 steps at 0.3 and 1.5 m/s
-    python benchmarks/tracker_accuracy.py --obstacle-speed 0.9
+    python experiments/nav_risk/tracker_accuracy.py                 # 3 episodes x 500 steps at 0.3 and 1.5 m/s
+    python experiments/nav_risk/tracker_accuracy.py --obstacle-speed 0.9
 
 The env is stepped with random actions (seeded) and, after every step, each confirmed track
 of ``CollisionProbability(mode="laser")``'s tracker is compared with the true obstacles:
@@ -12,7 +12,7 @@ of ``CollisionProbability(mode="laser")``'s tracker is compared with the true ob
 * for true tracks, the position error and the velocity error against that obstacle;
 * the share of true obstacles within laser range that have a true track (recall).
 
-The table goes to stdout and ``benchmarks/results/tracker_accuracy.md`` (or ``--out``).
+The table goes to stdout and ``experiments/nav_risk/results/tracker_accuracy.md`` (or ``--out``).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from tqdm import tqdm
 import navzoo  # noqa: F401
 from navzoo.wrappers import CollisionProbability
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parent
 
 
 def measure(episodes: int = 3, steps: int = 500, radius: float = 0.3, seed: int = 0, progress: bool = True,
@@ -83,7 +83,8 @@ def markdown(results: dict[float, dict], args: argparse.Namespace) -> str:
              lambda m: f"{fmt(m['velocity_error_median'], '{:.3f}')} / {fmt(m['velocity_error_p90'], '{:.3f}')}")]
     return "\n".join([
         "# Laser tracker accuracy", "",
-        f"`python benchmarks/tracker_accuracy.py --episodes {args.episodes} --steps {args.steps} --obstacle-speed "
+        f"`python experiments/nav_risk/tracker_accuracy.py --episodes {args.episodes} --steps {args.steps} "
+        "--obstacle-speed "
         f"{' '.join(str(v) for v in speeds)}` (DynamicObstacleNav-v0 defaults otherwise, random actions; a track "
         f"within {args.radius} m of a true obstacle centre counts as true)", "",
         "| measure | " + " | ".join(f"obstacles at {v} m/s" for v in speeds) + " |",
@@ -98,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--radius", type=float, default=0.3)
     p.add_argument("--obstacle-speed", type=float, nargs="+", default=[0.3, 1.5])
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "tracker_accuracy.md")
+    p.add_argument("--out", type=Path, default=ROOT / "results" / "tracker_accuracy.md")
     args = p.parse_args(argv)
     results = {v: measure(args.episodes, args.steps, args.radius, args.seed, obstacle_speed=v)
                for v in args.obstacle_speed}

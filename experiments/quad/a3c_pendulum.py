@@ -4,10 +4,10 @@ Trains ``GRUA3C("Pendulum-v1")`` with ``--workers`` processes for ``--episodes``
 episodes (200 steps each) and evaluates the deterministic policy on 20 episodes with
 seeds 1,000,000+ (never used in training) before and after. A random policy scores about
 -1,200 to -1,400; ``--target`` (default -400) is the return the slow test requires.
-Writes ``benchmarks/results/a3c_pendulum.json``/``.md``.
+Writes ``experiments/quad/results/a3c_pendulum.json``/``.md``.
 
-    python benchmarks/a3c_pendulum.py                     # defaults below
-    python benchmarks/a3c_pendulum.py --episodes 500 --lr 1e-3
+    python experiments/quad/a3c_pendulum.py                     # defaults below
+    python experiments/quad/a3c_pendulum.py --episodes 500 --lr 1e-3
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ def main(argv=None) -> dict:
     args = p.parse_args(argv)
     result = run(args.episodes, args.workers, args.lr, args.n_steps, args.seed, not args.dense, args.reward_scale)
     result["target"], result["reached"] = args.target, result["return_after"] >= args.target
-    result["command"] = "python benchmarks/a3c_pendulum.py " + " ".join(argv or [])
+    result["command"] = "python experiments/quad/a3c_pendulum.py " + " ".join(argv or [])
     result["cpu_count"], result["load_average"] = os.cpu_count(), os.getloadavg()
     line = (f"GRU-A3C on Pendulum-v1: {result['episodes']} episodes ({result['steps']} steps, {result['workers']} "
             f"workers, {result['seconds']:.0f} s): deterministic return {result['return_before']:.0f} -> "

@@ -1,6 +1,6 @@
 """How hard an auxiliary head of GRU-A3C pulls on the shared trunk, against the rest of the loss.
 
-    python benchmarks/quad_aux_gradients.py --run benchmarks/checkpoints/quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred \
+    python experiments/quad/quad_aux_gradients.py --run checkpoints/quad/gru_a3c_cl_mpred \
         --mover-columns 6
 
 Fixes an auxiliary coefficient before any run, as ``mover_coef`` was: on ``--rollouts``

@@ -1,14 +1,14 @@
 """Why level-4 episodes fail: outcomes, what the collisions hit, and whether a hit mover was in view.
 
-    python benchmarks/quad_failures.py --runs benchmarks/checkpoints/quad_gru_a3c_cl_n20
-    python benchmarks/quad_failures.py --runs runs/quad_gru_a3c_cl_n20_f4/0 --episodes 50
-    python benchmarks/quad_failures.py --runs R --max-forward 0.0   # the same policy flown slower
-    python benchmarks/quad_failures.py --runs R --no-movers         # the same courses without the movers
+    python experiments/quad/quad_failures.py --runs checkpoints/quad/gru_a3c_cl
+    python experiments/quad/quad_failures.py --runs runs/quad_gru_a3c_cl_n20_f4/0 --episodes 50
+    python experiments/quad/quad_failures.py --runs R --max-forward 0.0   # the same policy flown slower
+    python experiments/quad/quad_failures.py --runs R --no-movers         # the same courses without the movers
 
 Each run (a ``navzoo train`` folder, or a checkpoint folder holding its ``config.yaml``)
 flies ``--episodes`` deterministic episodes on ``--level`` (4) with reset seeds from
 7,000,000: disjoint from the training seeds and from the milestone evaluator's
-5,000,000+. The table (``benchmarks/results/quad_failures.md``, or ``--out``) gives per
+5,000,000+. The table (``experiments/quad/results/failures.md``, or ``--out``) gives per
 run the success rate, the collision rate split by what was hit (``info["hit"]``), and for
 the collisions with movers how long the mover had been in the camera's view: its bearing
 from the heading, within half the field of view, in at least 10 of the last 20 steps
@@ -177,14 +177,14 @@ def main(argv=None) -> int:
                     help="cap the forward-speed action at this value in [-1, 1] (default: no cap)")
     ap.add_argument("--no-movers", action="store_true",
                     help="fly the same courses with the movers removed (movers=False), whatever the run was trained on")
-    ap.add_argument("--out", type=Path, default=ROOT / "results" / "quad_failures.md")
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "failures.md")
     args = ap.parse_args(argv)
     if args.episodes < 1:
         raise SystemExit(f"--episodes={args.episodes} must be >= 1")
     if args.max_forward is not None and not -1.0 <= args.max_forward <= 1.0:
         raise SystemExit(f"--max-forward={args.max_forward} must lie in [-1, 1]")
     lines = [f"# QuadDepthAvoid-v0: how level-{args.level} episodes end", "",
-             f"`python benchmarks/quad_failures.py --runs ... --episodes {args.episodes}`; deterministic "
+             f"`python experiments/quad/quad_failures.py --runs ... --episodes {args.episodes}`; deterministic "
              f"episodes, reset seeds from {SEED_BASE:,}. Rates are fractions of all episodes; \"mover in view\" "
              f"counts the mover hits whose mover was within half the field of view in >= {HISTORY // 2} of the "
              f"last {HISTORY} steps; \"from the side\" counts those whose mover was outside half the field of view "

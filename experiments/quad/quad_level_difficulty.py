@@ -1,6 +1,6 @@
 """How hard each QuadDepthAvoid-v0 level is for each agent, beyond the success rate.
 
-    python benchmarks/quad_level_difficulty.py      # reads benchmarks/results/quad_levels/*.json
+    python experiments/quad/quad_level_difficulty.py      # reads results/quad_levels/*.json
 
 A success rate cannot rank two levels that an agent always flies (the depth-reactive
 controller scores 1.00 on levels 1 and 2). The per-episode records that ``navzoo evaluate
@@ -17,8 +17,8 @@ episodes as the success rate,
 The first two come with 95 % bootstrap intervals over episodes (seeded, so the table is
 reproducible).
 
-Nothing is flown here; the table goes to ``benchmarks/results/quad_level_difficulty.md``
-(or ``--out``), which ``navzoo leaderboard`` includes as it is.
+Nothing is flown here; the table goes to ``experiments/quad/results/level_difficulty.md``
+(or ``--out``).
 """
 
 from __future__ import annotations
@@ -28,9 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-from navzoo.zoo.leaderboard import TABLE_MARK, load_results
+from navzoo.zoo.tables.suites import load_results
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 NEAR = 1.0  # m, a close approach
 
 
@@ -90,8 +90,9 @@ MEASURES = (("success", "success rate"), ("min_depth", "smallest central-window 
 
 def markdown(measures: dict[str, dict[str, dict]]) -> str:
     cells = sorted({c for by_cell in measures.values() for c in by_cell})
-    lines = [TABLE_MARK, "## quad_levels: difficulty measures", "",
-             "From the quad_levels episodes (`python benchmarks/quad_level_difficulty.py`): per level the success "
+    lines = ["## quad_levels: difficulty measures", "",
+             "From the quad_levels episodes (`python experiments/quad/quad_level_difficulty.py`): per level the "
+             "success "
              "rate, the mean over episodes of the smallest depth in the central 40 x 40 window, the share of "
              f"episodes where it fell below {NEAR:g} m (both with 95 % bootstrap intervals over episodes) and the "
              "mean ground speed of the successful flights.", "",
@@ -105,11 +106,11 @@ def markdown(measures: dict[str, dict[str, dict]]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--results", type=Path, default=ROOT / "benchmarks" / "results")
-    p.add_argument("--out", type=Path, default=None, help="default: <results>/quad_level_difficulty.md")
+    p.add_argument("--results", type=Path, default=ROOT / "results")
+    p.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "results" / "level_difficulty.md")
     args = p.parse_args(argv)
     text = markdown(load(args.results))
-    out = args.out or args.results / "quad_level_difficulty.md"
+    out = args.out
     out.write_text(text)
     print(text)
     print(f"written to {out}")

@@ -1,7 +1,7 @@
 """What a GRU-A3C model's mover heads learned: their errors against the best constant.
 
-    python benchmarks/quad_mover_probe.py --runs runs/quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred/1
-    python benchmarks/quad_mover_probe.py --runs R1 R2 --episodes 10 --out /tmp/probe.md
+    python experiments/quad/quad_mover_probe.py --runs runs/quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred/1
+    python experiments/quad/quad_mover_probe.py --runs R1 R2 --episodes 10 --out /tmp/probe.md
 
 Each run (a ``navzoo train`` folder of a model built with ``mover_prediction`` > 0) flies
 ``--episodes`` deterministic episodes on ``--level`` (4) with reset seeds from 7,800,000,
@@ -123,13 +123,13 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", nargs="+", required=True, help="run folders of models with a mover head")
     ap.add_argument("--episodes", type=int, default=10)
     ap.add_argument("--level", type=int, default=4)
-    ap.add_argument("--out", type=Path, default=ROOT / "results" / "quad_mover_probe.md")
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "mover_probe.md")
     args = ap.parse_args(argv)
     if args.episodes < 1:
         raise SystemExit(f"--episodes={args.episodes} must be >= 1")
     results = {str(run): probe(run, args.episodes, args.level) for run in args.runs}
     lines = [f"# QuadDepthAvoid-v0: what the mover heads learned (level {args.level})", "",
-             f"`python benchmarks/quad_mover_probe.py --runs ... --episodes {args.episodes}`; deterministic "
+             f"`python experiments/quad/quad_mover_probe.py --runs ... --episodes {args.episodes}`; deterministic "
              f"episodes, reset seeds from {SEED_BASE:,}. Each cell: the head's mean squared error on the movers "
              "in range / the best constant's (the entry's variance); x, y in units of 10 m, vx, vy of 1 m/s, "
              "yaw frame, next step.", "",

@@ -1,9 +1,9 @@
 """What a GRU-A3C / A3C training run did between its milestones, read from its TensorBoard log.
 
-    python benchmarks/quad_run_summary.py --runs runs/quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_std/0
-    python benchmarks/quad_run_summary.py --runs runs/E/0 runs/E/1 --at 1000 3000 5000 --out /tmp/s.md
+    python experiments/quad/quad_run_summary.py --runs runs/quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_std/0
+    python experiments/quad/quad_run_summary.py --runs runs/E/0 runs/E/1 --at 1000 3000 5000 --out /tmp/s.md
 
-The milestone evaluations (``evaluations.json``, ``benchmarks/quad_table.py``) say how good a
+The milestone evaluations (``evaluations.json``, ``navzoo.zoo.tables.quad``) say how good a
 run's policy was; this table says how the run got there, from the scalars the A3C trainer
 logs (``navzoo.agents.a3c.agent``), all indexed by the shared episode counter
 (``rollout/episodes``) rather than by env steps:

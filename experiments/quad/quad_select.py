@@ -1,6 +1,6 @@
 """Choose a GRU-A3C run's model among its snapshots on validation courses, then fly the pick on the evaluation ones.
 
-    python benchmarks/quad_select.py --runs runs/quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_env2_select/4
+    python experiments/quad/quad_select.py --runs runs/quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_env2_select/4
 
 A run trained with ``snapshot_every`` keeps its weights and their average every k episodes
 (``runs/E/S/snapshots/episodes_NNNNN.pt``). This is SB3's ``EvalCallback(best_model_save_path=...)``
@@ -15,9 +15,9 @@ episodes as ``evaluations.json``, with the evaluator's own code path), so its fi
 comparable with the run's 5,000-episode milestone and is not chosen on the courses it is
 scored on.
 
-Per run, ``benchmarks/results/quad_select/<experiment>__seed<S>.json`` keeps every
+Per run, ``experiments/quad/results/select/<experiment>__seed<S>.json`` keeps every
 candidate's validation result and the pick's evaluation (``--force`` recomputes it; otherwise
-a run already there is read back). ``benchmarks/results/quad_select.md`` tabulates every run
+a run already there is read back). ``experiments/quad/results/select.md`` tabulates every run
 there against its raw and averaged milestone at ``--to``, pooled over seeds with a 95 %
 Wilson interval, and ``quad_select.png`` plots validation success against snapshot episode.
 """
@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing as mp
-import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -39,12 +38,12 @@ import navzoo  # noqa: F401
 from navzoo.agents.a3c.agent import evaluate_checkpoint as fly
 
 ROOT = Path(__file__).resolve().parent
-sys.path.insert(0, str(ROOT))
-from quad_table import load_run, wilson  # noqa: E402  (benchmarks is not a package)
+from navzoo.zoo.tables.quad import load_run_folder  # noqa: E402
+from navzoo.zoo.tables.stats import wilson  # noqa: E402
 
 VALIDATION_SEED_BASE = 8_000_000
 EVAL_SEED_BASE = 5_000_000  # the milestone evaluator's (callbacks.eval_seed)
-OUT = ROOT / "results" / "quad_select"
+OUT = ROOT / "results" / "select"
 
 
 def snapshots(run: Path, first: int, last: int) -> list[tuple[int, Path]]:
@@ -75,7 +74,7 @@ def select_run(run: Path, first: int, last: int, validation: int, level: int, pr
     if workers < 1:
         raise ValueError(f"workers={workers!r} must be >= 1")
     found = snapshots(run, first, last)
-    meta = load_run(run)
+    meta = load_run_folder(run)[0]
     milestones = meta["evaluations"]
     episodes_eval = len(milestones[0]["successes"]) if milestones else 50
     jobs = [(episodes, path, averaged) for episodes, path in found for averaged in (False, True)]
@@ -196,7 +195,7 @@ def main(argv=None) -> str:
         raise SystemExit(f"--from={args.first} and --to={args.last} must satisfy 0 <= from <= to")
     args.out.mkdir(parents=True, exist_ok=True)
     for run in args.runs:
-        meta = load_run(run)
+        meta = load_run_folder(run)[0]
         target = args.out / f"{meta['experiment']}__seed{meta['seed']}.json"
         if target.exists() and not args.force:
             print(f"{run}: already in {target} (--force recomputes)")
@@ -207,7 +206,7 @@ def main(argv=None) -> str:
     md = table(results)
     (args.out.parent / f"{args.out.name}.md").write_text(
         "# QuadDepthAvoid-v0: a model chosen among a run's snapshots on validation courses\n\n"
-        "`python benchmarks/quad_select.py --runs R`; each pick's success on the milestones' evaluation "
+        "`python experiments/quad/quad_select.py --runs R`; each pick's success on the milestones' evaluation "
         "courses (seeds 5,000,000+) against the same run's milestone; pooled over seeds, 95 % Wilson interval.\n\n"
         + md + "\n")
     plot(results, args.out.parent / f"{args.out.name}.png")

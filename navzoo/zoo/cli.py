@@ -16,7 +16,7 @@ __all__ = ["main", "COMMANDS", "research_searchpath"]
 
 # command -> (module with main(), one line of help)
 COMMANDS = {
-    "train": ("navzoo.zoo.train", "train an agent: hydra overrides, e.g. experiment=quad/gru_a3c_cl seed=0 (-m sweeps)"),
+    "train": ("navzoo.zoo.train", "train an agent (hydra overrides: experiment=quad/gru_a3c_cl seed=0; -m sweeps)"),
     "evaluate": ("navzoo.zoo.evaluate", "score a run folder, a checkpoint or a classical policy on a fixed-seed suite"),
     "leaderboard": ("navzoo.zoo.leaderboard", "rebuild results/LEADERBOARD.md, results/tables/*.md and the plots"),
     "demo": ("navzoo.zoo.demo", "train TD3 for a few minutes, evaluate it, print its leaderboard row"),

@@ -71,8 +71,8 @@ def run_training_demo(run_root: str | Path = "runs", overrides: list[str] | None
     from hydra import compose, initialize_config_module
 
     from navzoo.zoo.evaluate import evaluate, spec_from_run
-    from navzoo.zoo.leaderboard import aggregate, markdown_row
     from navzoo.zoo.policies import make_policy
+    from navzoo.zoo.tables.suites import aggregate, markdown_row
     from navzoo.zoo.train import run_dir_for, run_training
 
     with initialize_config_module(config_module="navzoo.zoo_configs", version_base="1.3"):

@@ -1,12 +1,12 @@
 """``navzoo evaluate``: run an agent on a fixed-seed suite and write a result file.
 
     navzoo evaluate --agent dwa --suite nav_paper
-    navzoo evaluate --run runs/nav_td3/0 --suite nav_paper         # a training run folder
+    navzoo evaluate --run runs/nav_risk/td3/0 --suite nav_paper    # a training run folder
     navzoo evaluate --agent sb3 --checkpoint model.zip --algo td3 --experiment my_td3
-    navzoo evaluate --run runs/quad_gru_a3c_cl/0 --suite quad_levels --averaged   # GRU-A3C's weight average
+    navzoo evaluate --run runs/quad/gru_a3c_cl/0 --suite quad_levels --averaged   # GRU-A3C's weight average
 
-The result goes to ``<out_dir>/<suite>/<experiment>__seed<k>.json`` and holds the env id,
-a config hash (suite cells + env keywords + agent spec), the agent, the seed, per-cell
+The result goes to ``<out_dir>/<suite>/<experiment>__seed<k>.json`` (a ``/`` in the name
+becomes ``.``) and holds the env id, a config hash (suite cells + env keywords + agent spec), the agent, the seed, per-cell
 metrics (``navzoo.zoo.episodes.cell_metrics``) and every episode's raw record.
 """
 
@@ -23,6 +23,7 @@ from omegaconf import OmegaConf
 from navzoo.agents.sb3 import CheckpointError
 from navzoo.zoo.episodes import cell_metrics, evaluate_cells
 from navzoo.zoo.policies import POLICY_KINDS
+from navzoo.zoo.results import result_path
 from navzoo.zoo.suites import SUITES, get_suite
 
 __all__ = ["evaluate", "spec_from_run", "main", "ALGOS"]
@@ -82,7 +83,7 @@ def _check_policy(env_id: str, env_kwargs: dict, spec: dict) -> None:
 
 
 def evaluate(suite_name: str, spec: dict, experiment: str, seed: int = 0, env_kwargs: dict | None = None,
-             episodes: int | None = None, workers: int = 2, out_dir: str | Path = "benchmarks/results",
+             episodes: int | None = None, workers: int = 2, out_dir: str | Path = "results",
              progress: bool = True) -> tuple[dict, Path]:
     """Evaluate ``spec`` on a suite; returns (result dict, path of the written JSON)."""
     suite = get_suite(suite_name)
@@ -98,7 +99,7 @@ def evaluate(suite_name: str, spec: dict, experiment: str, seed: int = 0, env_kw
         "created": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
         "cells": {name: {**cell_metrics(recs), "raw": recs} for name, recs in records.items()},
     }
-    path = Path(out_dir) / suite.name / f"{experiment}__seed{seed}.json"
+    path = result_path(out_dir, suite.name, experiment, seed)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(result, indent=1) + "\n")
     return result, path
@@ -119,7 +120,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--averaged", action="store_true",
                    help="an A3C checkpoint's weight average (weight_averaging) instead of its weights; "
                         "the default experiment name gets '_averaged'")
-    p.add_argument("--out-dir", default="benchmarks/results")
+    p.add_argument("--out-dir", default="results")
     return p
 
 
