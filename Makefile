@@ -20,12 +20,12 @@ demo: $(STAMP)
 	$(PY) -m navzoo.zoo.demo
 
 test: $(STAMP)
-	$(PY) -m ruff check navzoo tests benchmarks experiments
+	$(PY) -m ruff check navzoo hydra_plugins tests benchmarks experiments docs
 	$(VENV)/bin/lint-imports
 	$(PY) -m pytest -q
 
 lint: $(STAMP)
-	$(PY) -m ruff check navzoo tests benchmarks experiments
+	$(PY) -m ruff check navzoo hydra_plugins tests benchmarks experiments docs
 	$(VENV)/bin/lint-imports
 
 bench: $(STAMP)
@@ -34,10 +34,12 @@ bench: $(STAMP)
 
 # the docs site (mkdocs-material, API from the docstrings): site/
 docs: $(DOCS_STAMP)
-	$(PY) -m mkdocs build --strict
+	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict
 
 # serve the built site on 127.0.0.1 and open the leaderboard and paper pages in headless Chromium
 docs-check: docs
+	@command -v chromium >/dev/null 2>&1 || (apt-get update -qq && \
+		DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null)
 	$(PY) docs/check_site.py
 
 clean:

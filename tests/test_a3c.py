@@ -32,7 +32,7 @@ from navzoo.agents.a3c.worker import (
     value_loss_sum,
 )
 from navzoo.callbacks.curriculum import CurriculumCallback, LevelCurriculum
-from navzoo.zoo.train_a3c import build_a3c_agent
+from navzoo.zoo.trainers.a3c import build_a3c_agent
 
 from .a3c_helpers import CountingEnv, RecordingOptimizer, TargetActionEnv, counting_env, failing_env
 from .zoo_helpers import navzoo
@@ -627,20 +627,20 @@ def test_zoo_trains_and_evaluates_an_a3c_run(tmp_path):
     overrides = [f"run_root={tmp_path}", "agent.total_episodes=6", "agent.model.n_workers=1",
                  "agent.model.hidden_size=16", "agent.evaluation.milestones=[3]", "agent.evaluation.episodes=1",
                  "callbacks.final_eval_episodes=2", "callbacks.progress_bar=false", "agent.model.weight_averaging=0.9"]
-    out = navzoo("train", "experiment=quad_gru_a3c_cl", *overrides)
+    out = navzoo("train", "experiment=quad/paper_gru_a3c_cl", *overrides)
     assert "final eval on level 1 of the training env over 2 episodes" in out.stdout  # not the evaluation level
-    run = tmp_path / "quad_gru_a3c_cl" / "0"
+    run = tmp_path / "quad" / "paper_gru_a3c_cl" / "0"
     assert (run / "final_model.pt").is_file() and json.loads((run / "eval.json").read_text())["episodes"] == 2
     assert json.loads((run / "evaluations.json").read_text())[0]["milestone"] == 3
     navzoo("evaluate", "--run", str(run), "--suite", "quad_levels_small", "--episodes", "1", "--workers", "0",
            "--out-dir", str(tmp_path / "results"))
-    result = json.loads((tmp_path / "results" / "quad_levels_small" / "quad_gru_a3c_cl__seed0.json").read_text())
+    result = json.loads((tmp_path / "results" / "quad_levels_small" / "quad.paper_gru_a3c_cl__seed0.json").read_text())
     assert result["agent"]["kind"] == "a3c" and len(result["cells"]) == 4
     assert "averaged" in json.loads((run / "evaluations.json").read_text())[0]
     navzoo("evaluate", "--run", str(run), "--suite", "quad_levels_small", "--episodes", "1", "--workers", "0",
            "--out-dir", str(tmp_path / "results"), "--averaged")
     averaged = json.loads((tmp_path / "results" / "quad_levels_small" /
-                           "quad_gru_a3c_cl_averaged__seed0.json").read_text())
+                           "quad.paper_gru_a3c_cl_averaged__seed0.json").read_text())
     assert averaged["agent"]["averaged"] is True and averaged["config_hash"] != result["config_hash"]
     bad = navzoo("evaluate", "--agent", "random", "--suite", "quad_levels_small", "--averaged", check=False)
     assert bad.returncode != 0 and "--averaged needs an A3C checkpoint" in bad.stderr
@@ -650,13 +650,13 @@ def test_run_config_builds_the_agent_it_describes():
     from hydra import compose, initialize_config_module
 
     with initialize_config_module(config_module="navzoo.zoo_configs", version_base="1.3"):
-        cfg = compose(config_name="train", overrides=["experiment=quad_gru_a3c_cl", "agent.model.hidden_size=16"])
+        cfg = compose(config_name="train", overrides=["experiment=quad/paper_gru_a3c_cl", "agent.model.hidden_size=16"])
     agent = build_a3c_agent(cfg)
     assert isinstance(agent, GRUA3C) and agent.model.recurrent and agent.n_workers == 2
     assert agent.curriculum.levels == [1, 2, 3, 4] and agent.curriculum.promote == 0.75 and agent.level == 1
     assert agent.eval_cfg["level"] == 4 and agent.eval_cfg["milestones"] == [1000, 2000, 3000, 4000, 5000]
     with initialize_config_module(config_module="navzoo.zoo_configs", version_base="1.3"):
-        cfg = compose(config_name="train", overrides=["experiment=quad_a3c", "agent.model.hidden_size=16"])
+        cfg = compose(config_name="train", overrides=["experiment=quad/paper_a3c", "agent.model.hidden_size=16"])
     plain = build_a3c_agent(cfg)
     assert isinstance(plain, A3C) and not plain.model.recurrent and plain.curriculum is None and plain.level == 4
 
@@ -895,10 +895,10 @@ def test_sigterm_stops_the_workers_too(tmp_path):
 
 @pytest.mark.slow
 def test_gru_a3c_learns_pendulum(tmp_path):
-    """benchmarks/a3c_pendulum.py defaults: 1,000 episodes, 2 workers (~1.5 min idle) reach a return of -400."""
-    from .zoo_helpers import load_benchmark
+    """experiments/quad/a3c_pendulum.py defaults: 1,000 episodes, 2 workers (~1.5 min idle) reach a return of -400."""
+    from .zoo_helpers import load_script
 
-    bench = load_benchmark("a3c_pendulum")
+    bench = load_script("experiments/quad/a3c_pendulum.py")
     result = bench.main(["--out", str(tmp_path / "p.json")])
     assert result["return_before"] < -900 and result["reached"], result
 
@@ -921,14 +921,12 @@ def test_sb3_milestone_evaluation_normalises_observations_like_training(tmp_path
     assert abs(float(expected[0])) > 0.1 and np.allclose(seen[0], expected)
 
 
-@pytest.mark.parametrize("name", ["quad_gru_a3c_cl", "quad_gru_a3c_cl_n20", "quad_gru_a3c_cl_n20_f4_mreg_n10_ln",
-                                  "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred",
-                                  "quad_gru_a3c_cl_n20_f4_mreg_n10_ln_static"])
+@pytest.mark.parametrize("name", ["gru_a3c_cl", "gru_a3c_cl_mpred", "gru_a3c_cl_no_movers"])
 def test_shipped_quad_checkpoints_load_and_act_on_their_env(name):
     """The pretrained GRU-A3C + CL models stay under 5 MB and act on the env they name."""
     from .zoo_helpers import ROOT
 
-    path = ROOT / "benchmarks" / "checkpoints" / name / "final_model.pt"
+    path = ROOT / "checkpoints" / "quad" / name / "final_model.pt"
     assert path.stat().st_size < 5 * 2**20
     agent = GRUA3C.load(path)
     env = gym.make(agent.env_spec["id"], **{**agent.env_spec["kwargs"], "level": 4})

@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from navzoo.core.rotations import euler_rate_matrix, euler_to_matrix, gravity_from_attitude
+from navzoo.core.rotations import (
+    euler_rate_matrix,
+    euler_to_matrix,
+    gravity_from_attitude,
+    quaternion_from_roll_pitch,
+    roll_pitch_from_quaternion,
+)
 from navzoo.estimators.attitude.ekf import (
     GATE_2DOF_99,
     AttitudeEKF,
@@ -21,7 +27,6 @@ from navzoo.estimators.attitude.ekf import (
     transition,
     transition_jacobian,
 )
-from navzoo.estimators.attitude.reference import quaternion_from_roll_pitch, roll_pitch_from_quaternion
 
 DEG = math.pi / 180.0
 G = np.array([0.0, 0.0, 9.81])  # -g_world: the specific force at rest, world frame

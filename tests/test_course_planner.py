@@ -79,10 +79,11 @@ def test_pose_from_the_observation_matches_the_vehicle():
 
 
 def test_distance_scale_matches_the_env():
-    from navzoo.agents.classical import course_planner
     from navzoo.envs.quad import env as quad_env
 
-    assert course_planner.DISTANCE_SCALE == quad_env.DISTANCE_SCALE
+    env = gym.make("QuadDepthAvoid-v0", level=2)
+    assert CoursePlanner.from_env(env).env.distance_scale == quad_env.DISTANCE_SCALE
+    env.close()
 
 
 def fake_env(course: Course) -> SimpleNamespace:

@@ -16,9 +16,9 @@ from navzoo.estimators.attitude.fusion import AttitudeFusion
 from navzoo.estimators.attitude.gravity_net import GravityNet, load_checkpoint
 from navzoo.wrappers import AttitudeEstimate
 from navzoo.zoo.leaderboard import write_leaderboard
-from navzoo.zoo.train_gravity import attitude_mae, residual_variance
+from navzoo.zoo.trainers.supervised import attitude_mae, residual_variance
 
-from .zoo_helpers import load_benchmark, navzoo
+from .zoo_helpers import load_script, navzoo
 
 TINY = ["agent.data.sizes.train=48", "agent.data.sizes.val=24", "agent.data.sizes.test=24", "agent.epochs=2",
         "agent.batch_size=16", "env.kwargs.image_size=32", "callbacks.progress_bar=false"]
@@ -64,7 +64,7 @@ def test_dataset_size_mismatch_is_refused(gravity_runs):
 
 
 def test_static_table(gravity_runs, tmp_path):
-    table = load_benchmark("gravity_static_table")
+    table = load_script("experiments/attitude/static_table.py")
     assert table.main(["--runs", str(gravity_runs / "runs"), "--out", str(tmp_path)]) == 0
     rows = json.loads((tmp_path / "attitude_static.json").read_text())["rows"]
     assert set(rows) == {"MLE with rejection", "MLE without rejection", "Regression", "Statistics (mean label)",
@@ -184,7 +184,7 @@ def test_attitude_wrapper_tracks_the_truth_in_flight():
 
 
 def test_flight_table_runs_every_method(gravity_runs, tmp_path):
-    table = load_benchmark("attitude_flight_table")
+    table = load_script("experiments/attitude/flight_table.py")
     runs = gravity_runs / "runs"
     assert table.main(["--flights", "1", "--duration", "3", "--mle", str(runs / "gravity_mle/0/final_model.pt"),
                        "--regression", str(runs / "gravity_regression/0/final_model.pt"),
@@ -199,7 +199,7 @@ def test_flight_table_runs_every_method(gravity_runs, tmp_path):
 
 
 def test_throughput_script_reports_every_figure(tmp_path):
-    bench = load_benchmark("gravity_throughput")
+    bench = load_script("benchmarks/gravity_throughput.py")
     assert bench.main(["--runs", "1", "--frames", "20", "--samples", "50", "--out", str(tmp_path)]) == 0
     result = json.loads((tmp_path / "gravity_throughput.json").read_text())
     for key in ("static_wall_fps", "static_cpu_fps", "static_rss_mb", "flight_wall_hz", "ekf_hz", "cnn_ms",
@@ -212,7 +212,7 @@ def test_throughput_script_reports_every_figure(tmp_path):
 def test_shipped_checkpoints_load_with_their_calibration(experiment, head):
     from .zoo_helpers import ROOT
 
-    path = ROOT / "benchmarks" / "checkpoints" / experiment / "final_model.pt"
+    path = ROOT / "checkpoints" / "attitude" / experiment / "final_model.pt"
     assert path.stat().st_size < 5 * 2**20
     model, extra = load_checkpoint(path)
     assert model.head == head and extra["image_size"] == 64 and extra["residual_var"] > 0

@@ -1,4 +1,4 @@
-"""benchmarks/quad_aux_gradients.py: the trunk-gradient norms that fix an auxiliary coefficient."""
+"""experiments/quad/quad_aux_gradients.py: the trunk-gradient norms that fix an auxiliary coefficient."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import torch
 from navzoo.agents.a3c.model import ActorCritic
 
 from .a3c_helpers import MovingBarColumnsEnv
-from .zoo_helpers import load_benchmark
+from .zoo_helpers import load_script
 
 HP = {"n_steps": 8, "gamma": 0.99, "entropy_coef": 0.01, "value_coef": 0.5, "max_grad_norm": 40.0}
 
@@ -20,7 +20,7 @@ def _model(env) -> ActorCritic:
 
 
 def test_summary_by_hand():
-    bench = load_benchmark("quad_aux_gradients")
+    bench = load_script("experiments/quad/quad_aux_gradients.py")
     s = bench.summary(np.array([[8.0, 10.0], [6.0, 30.0], [4.0, 0.0]]), share=0.5)
     assert (s["rest"], s["head"]) == (6.0, 10.0) and s["nonzero"] == pytest.approx(2 / 3)
     assert s["coef"] == pytest.approx(0.3)  # 0.3 x 10 = 0.5 x 6
@@ -29,7 +29,7 @@ def test_summary_by_hand():
 
 
 def test_the_head_gradient_is_isolated_from_the_rest_of_the_loss():
-    bench = load_benchmark("quad_aux_gradients")
+    bench = load_script("experiments/quad/quad_aux_gradients.py")
     env = MovingBarColumnsEnv()
     model = _model(env)
     # V = 0 and rewards 0 make every advantage and value error 0; with no entropy bonus the
@@ -43,7 +43,7 @@ def test_the_head_gradient_is_isolated_from_the_rest_of_the_loss():
 
 
 def test_trunk_norms_replay_the_same_rollout_for_both_coefficients():
-    bench = load_benchmark("quad_aux_gradients")
+    bench = load_script("experiments/quad/quad_aux_gradients.py")
     env = MovingBarColumnsEnv()
     model = _model(env)
     before = {k: v.clone() for k, v in model.state_dict().items()}

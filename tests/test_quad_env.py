@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 import navzoo  # noqa: F401
+from navzoo.core.rotations import quat_to_euler, quat_to_matrix
 from navzoo.envs.quad.camera import CAMERA_OFFSET, zbuffer_to_depth
 from navzoo.envs.quad.config import QuadConfig
-from navzoo.envs.quad.controller import mixer_matrix, quat_to_euler, quat_to_matrix
+from navzoo.envs.quad.controller import mixer_matrix
 from navzoo.envs.quad.env import state_layout
 from navzoo.envs.quad.levels import (
     LEVEL_SETS,

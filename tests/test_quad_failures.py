@@ -1,4 +1,4 @@
-"""benchmarks/quad_failures.py: headings, bearings, the failure table of a checkpoint."""
+"""experiments/quad/quad_failures.py: headings, bearings, the failure table of a checkpoint."""
 
 from __future__ import annotations
 
@@ -7,13 +7,13 @@ import math
 import numpy as np
 import pytest
 
-from .zoo_helpers import load_benchmark
+from .zoo_helpers import load_script
 
-CHECKPOINT = "benchmarks/checkpoints/quad_gru_a3c_cl_n20"
+CHECKPOINT = "checkpoints/quad/gru_a3c_cl"
 
 
 def test_yaw_and_bearings_by_hand():
-    qf = load_benchmark("quad_failures")
+    qf = load_script("experiments/quad/quad_failures.py")
     half = math.sqrt(0.5)
     assert qf.yaw_of([0.0, 0.0, 0.0, 1.0]) == pytest.approx(0.0)
     assert qf.yaw_of([0.0, 0.0, half, half]) == pytest.approx(math.pi / 2)  # 90 deg about z
@@ -23,7 +23,7 @@ def test_yaw_and_bearings_by_hand():
 
 
 def test_table_of_a_checkpoint(tmp_path):
-    qf = load_benchmark("quad_failures")
+    qf = load_script("experiments/quad/quad_failures.py")
     out = tmp_path / "f.md"
     assert qf.main(["--runs", CHECKPOINT, "--episodes", "3", "--out", str(out)]) == 0
     row = [line for line in out.read_text().splitlines() if line.startswith(f"| {CHECKPOINT}")][0]
@@ -36,7 +36,7 @@ def test_table_of_a_checkpoint(tmp_path):
 
 
 def test_side_hits_are_counted_from_the_bearing_at_the_hit():
-    qf = load_benchmark("quad_failures")
+    qf = load_script("experiments/quad/quad_failures.py")
     records = [{"outcome": "collision", "hit": "mover", "in_view": 15, "hit_bearing": 70.0, "from_side": True,
                 "in_image": 12, "absent_last": False},
                {"outcome": "collision", "hit": "mover", "in_view": 20, "hit_bearing": 10.0, "from_side": False,
@@ -54,7 +54,7 @@ def test_mover_pixels_render_the_acted_on_image_again():
 
     from navzoo.envs.quad.world import move_movers
 
-    qf = load_benchmark("quad_failures")
+    qf = load_script("experiments/quad/quad_failures.py")
     env = gym.make("QuadDepthAvoid-v0", level=4, depth_dtype="float32")
     base = env.unwrapped
     obs, _ = env.reset(seed=11)
@@ -78,7 +78,7 @@ def test_mover_pixels_render_the_acted_on_image_again():
 
 
 def test_forward_cap_lowers_only_the_forward_action():
-    qf = load_benchmark("quad_failures")
+    qf = load_script("experiments/quad/quad_failures.py")
     np.testing.assert_allclose(qf.capped([0.8, -0.9], 0.0), [0.0, -0.9])
     np.testing.assert_allclose(qf.capped([-0.4, 0.9], 0.0), [-0.4, 0.9])  # already below the cap
     np.testing.assert_allclose(qf.capped([[0.8, 0.3]], -0.5), [[-0.5, 0.3]])  # batched
@@ -92,7 +92,7 @@ def test_forward_cap_lowers_only_the_forward_action():
 def test_capped_flights_send_the_capped_action_to_the_env(monkeypatch):
     from navzoo.envs.quad import env as quad_env
 
-    qf = load_benchmark("quad_failures")
+    qf = load_script("experiments/quad/quad_failures.py")
     sent, original = [], quad_env.QuadDepthAvoidEnv.step
 
     def record(self, action):
@@ -110,7 +110,7 @@ def test_capped_flights_send_the_capped_action_to_the_env(monkeypatch):
 def test_no_movers_flies_the_same_courses_without_them(monkeypatch):
     from navzoo.envs.quad import env as quad_env
 
-    qf = load_benchmark("quad_failures")
+    qf = load_script("experiments/quad/quad_failures.py")
     assert qf.flight_kwargs({"level": 1, "movers": True}, 4) == {"level": 4, "movers": True}
     assert qf.flight_kwargs({"level": 1}, 4, movers=False) == {"level": 4, "movers": False}
     with pytest.raises(ValueError, match="movers='no'"):

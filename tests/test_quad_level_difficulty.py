@@ -1,4 +1,4 @@
-"""benchmarks/quad_level_difficulty.py: per-level measures from quad_levels episode records."""
+"""experiments/quad/quad_level_difficulty.py: per-level measures from quad_levels episode records."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from .zoo_helpers import load_benchmark
+from .zoo_helpers import load_script
 
 
 def record(outcome, min_depth, path_length=0.0, time=1.0):
@@ -22,7 +22,7 @@ def write_result(root, experiment, seed, cells):
 
 
 def test_measures_by_hand():
-    qd = load_benchmark("quad_level_difficulty")
+    qd = load_script("experiments/quad/quad_level_difficulty.py")
     m = qd.level_measures([record("success", 1.5, 12.0, 10.0), record("success", 0.8, 6.0, 4.0),
                            record("collision", 0.2, 1.0, 1.0), record("timeout", None)])
     assert m["episodes"] == 4 and m["success"] == pytest.approx(0.5)
@@ -39,7 +39,7 @@ def test_measures_by_hand():
 
 
 def test_table_pools_seeds_and_ranks_levels(tmp_path):
-    qd = load_benchmark("quad_level_difficulty")
+    qd = load_script("experiments/quad/quad_level_difficulty.py")
     write_result(tmp_path, "ctrl", 0, {"level_1": [record("success", 2.0, 8.0, 4.0)],
                                        "level_2": [record("success", 0.9, 8.0, 8.0)]})
     write_result(tmp_path, "ctrl", 1, {"level_1": [record("success", 1.0, 8.0, 8.0)],
@@ -47,7 +47,7 @@ def test_table_pools_seeds_and_ranks_levels(tmp_path):
     out = tmp_path / "d.md"
     assert qd.main(["--results", str(tmp_path), "--out", str(out)]) == 0
     text = out.read_text()
-    assert text.startswith("<!-- leaderboard -->")  # the leaderboard includes it as it is
+    assert text.startswith("## quad_levels: difficulty measures")
     rows = {cols[1]: cols[2:] for cols in ([c.strip() for c in line.strip("|").split("|")]
                                            for line in text.splitlines() if line.startswith("| ctrl |"))}
     assert rows["success rate"] == ["1.00", "0.50"]  # both seeds pooled

@@ -1,4 +1,4 @@
-"""benchmarks/quad_mover_probe.py: the mover head's error per entry against the best constant."""
+"""experiments/quad/quad_mover_probe.py: the mover head's error per entry against the best constant."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 import navzoo.envs  # noqa: F401  (registers the ids)
 from navzoo.agents.a3c.agent import GRUA3C
 
-from .zoo_helpers import load_benchmark
+from .zoo_helpers import load_script
 
 ENV_KWARGS = {"level": 4, "info_movers": 3, "max_steps": 30}
 
@@ -25,7 +25,7 @@ def _run_folder(root, mover_prediction: int, mover_columns: int = 0):
 
 
 def test_errors_against_the_constant_by_hand():
-    probe = load_benchmark("quad_mover_probe")
+    probe = load_script("experiments/quad/quad_mover_probe.py")
     target = np.array([[0.0, 1.0, 0.0, 0.0], [1.0, 1.0, 2.0, 0.0]])
     predicted = np.array([[0.5, 1.0, 1.0, 0.0], [0.5, 1.0, 1.0, 0.0]])  # the means of x and vx: the constant
     head, constant = probe.errors({"predicted": predicted, "target": target})
@@ -36,7 +36,7 @@ def test_errors_against_the_constant_by_hand():
 
 
 def test_probe_of_a_run_folder(tmp_path):
-    probe = load_benchmark("quad_mover_probe")
+    probe = load_script("experiments/quad/quad_mover_probe.py")
     run = _run_folder(tmp_path / "with_head", mover_prediction=3)
     out = tmp_path / "probe.md"
     assert probe.main(["--runs", str(run), "--episodes", "2", "--out", str(out)]) == 0
@@ -57,7 +57,7 @@ def test_probe_of_a_run_folder(tmp_path):
 
 
 def test_column_errors_by_hand():
-    probe = load_benchmark("quad_mover_probe")
+    probe = load_script("experiments/quad/quad_mover_probe.py")
     target = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.5]])  # no mover in view at the first step
     predicted = np.array([[0.5, 0.0], [0.5, 0.0], [0.5, 0.0]])
     e = probe.column_errors({"columns_predicted": predicted, "columns_target": target})
@@ -71,7 +71,7 @@ def test_column_errors_by_hand():
 
 
 def test_probe_of_a_mover_columns_model(tmp_path):
-    probe = load_benchmark("quad_mover_probe")
+    probe = load_script("experiments/quad/quad_mover_probe.py")
     run = _run_folder(tmp_path / "columns", mover_prediction=0, mover_columns=6)  # trained without the targets
     out = tmp_path / "probe.md"
     assert probe.main(["--runs", str(run), "--episodes", "2", "--out", str(out)]) == 0

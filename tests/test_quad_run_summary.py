@@ -1,11 +1,11 @@
-"""benchmarks/quad_run_summary.py: level arrivals, training success, entropy and value loss from a TB log."""
+"""experiments/quad/quad_run_summary.py: level arrivals, training success, entropy and value loss from a TB log."""
 
 from __future__ import annotations
 
 import pytest
 from torch.utils.tensorboard import SummaryWriter
 
-from .zoo_helpers import load_benchmark
+from .zoo_helpers import load_script
 
 
 def _log(tb_dir, rows):
@@ -21,7 +21,7 @@ def _log(tb_dir, rows):
 
 
 def test_summary_of_a_hand_made_log(tmp_path):
-    qs = load_benchmark("quad_run_summary")
+    qs = load_script("experiments/quad/quad_run_summary.py")
     # episodes 0, 100, ..., 1000 at steps 0, 1000, ...; level 2 from episode 300, 3 from 500, 4 from 800
     rows = [(1000 * i, 100 * i, 1 if i < 3 else 2 if i < 5 else 3 if i < 8 else 4, i / 10, 2.0 - i / 10,
              1.0 if i < 8 else (5.0 if i == 10 else 0.5)) for i in range(11)]
@@ -39,7 +39,7 @@ def test_summary_of_a_hand_made_log(tmp_path):
 
 
 def test_bad_inputs_name_the_problem(tmp_path):
-    qs = load_benchmark("quad_run_summary")
+    qs = load_script("experiments/quad/quad_run_summary.py")
     with pytest.raises(FileNotFoundError, match="no TensorBoard directory"):
         qs.read_scalars(tmp_path / "missing")
     writer = SummaryWriter(str(tmp_path / "other"))

@@ -1,4 +1,4 @@
-"""benchmarks/quad_select.py: a model chosen among a run's snapshots on validation courses, scored on others."""
+"""experiments/quad/quad_select.py: a model chosen among a run's snapshots on validation courses, scored on others."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ import torch
 from navzoo.agents.a3c.agent import GRUA3C, snapshot_path
 
 from .a3c_helpers import TargetActionEnv
-from .zoo_helpers import load_benchmark
+from .zoo_helpers import load_script
 
 SEEDS: list[int] = []  # reset seeds seen by SeedRecordingEnv
 
@@ -29,8 +29,8 @@ class SeedRecordingEnv(TargetActionEnv):
         return super().reset(seed=seed, options=options)
 
 
-def load_script():
-    return load_benchmark("quad_select")
+def _script():
+    return load_script("experiments/quad/quad_select.py")
 
 
 def _candidate(episodes, averaged, success, ret):
@@ -38,7 +38,7 @@ def _candidate(episodes, averaged, success, ret):
 
 
 def test_pick_takes_the_best_validation_success_then_return_then_later_then_shared():
-    pick = load_script().pick
+    pick = _script().pick
     assert pick([_candidate(2500, False, 0.5, 0.0), _candidate(2750, True, 0.7, -9.0),
                  _candidate(3000, False, 0.6, 9.0)])["episodes"] == 2750
     assert pick([_candidate(2500, False, 0.7, 1.0), _candidate(2750, False, 0.7, 2.0)])["episodes"] == 2750
@@ -75,7 +75,7 @@ def _fake_run(root: Path, targets: dict[int, float]) -> Path:
 
 
 def test_select_run_validates_every_candidate_on_its_own_seeds_and_scores_the_pick(tmp_path):
-    script = load_script()
+    script = _script()
     # TargetActionEnv succeeds when the action is within 0.1 of 0.9: only the shared weights at 3000 do
     run = _fake_run(tmp_path, {2000: 0.9, 2500: 0.2, 3000: 0.9, 3500: 0.5, 6000: 0.9})
     SEEDS.clear()
@@ -92,7 +92,7 @@ def test_select_run_validates_every_candidate_on_its_own_seeds_and_scores_the_pi
 
 
 def test_main_writes_the_table_and_plot_and_reads_runs_back(tmp_path, capsys):
-    script = load_script()
+    script = _script()
     run = _fake_run(tmp_path, {2500: 0.9, 3000: 0.2})
     out = tmp_path / "results" / "quad_select"
     result = script.select_run(run, 2500, 5000, validation=2, level=4, progress=False, env=SeedRecordingEnv)
@@ -107,7 +107,7 @@ def test_main_writes_the_table_and_plot_and_reads_runs_back(tmp_path, capsys):
 
 
 def test_no_snapshots_in_the_window_is_a_clear_error(tmp_path):
-    script = load_script()
+    script = _script()
     run = _fake_run(tmp_path, {6000: 0.9})
     with pytest.raises(SystemExit, match="no snapshots between 2500 and 5000"):
         script.snapshots(run, 2500, 5000)
@@ -117,11 +117,11 @@ def test_no_snapshots_in_the_window_is_a_clear_error(tmp_path):
                                            (["--from", "6000"], "--from=6000")])
 def test_bad_arguments_raise(tmp_path, argv, message):
     with pytest.raises(SystemExit, match=message):
-        load_script().main(["--runs", str(tmp_path), *argv])
+        _script().main(["--runs", str(tmp_path), *argv])
 
 
 def test_fly_uses_the_given_env_factory(tmp_path):
-    script = load_script()
+    script = _script()
     run = _fake_run(tmp_path, {2500: 0.9})
     SEEDS.clear()
     result = script.fly(snapshot_path(run, 2500), False, 2, 11, 4, env=SeedRecordingEnv)
@@ -129,7 +129,7 @@ def test_fly_uses_the_given_env_factory(tmp_path):
 
 
 def test_two_workers_give_the_same_candidates_as_one(tmp_path):
-    script = load_script()
+    script = _script()
     run = _fake_run(tmp_path, {2500: 0.2, 3000: 0.9})
     env = functools.partial(TargetActionEnv)  # spawned workers import it from tests.a3c_helpers
     one = script.select_run(run, 2500, 5000, validation=2, level=4, progress=False, env=env)

@@ -5,11 +5,11 @@ from __future__ import annotations
 import json
 import math
 
-from .zoo_helpers import load_benchmark
+from .zoo_helpers import load_script
 
 
-def load_script():
-    return load_benchmark("throughput")
+def _script():
+    return load_script("benchmarks/throughput.py")
 
 
 def is_positive_float(x) -> bool:
@@ -17,7 +17,7 @@ def is_positive_float(x) -> bool:
 
 
 def test_quick_run_writes_results(tmp_path, capsys):
-    bench = load_script()
+    bench = _script()
     out = tmp_path / "t.json"
     result = bench.main(["--quick", "--no-peer", "--out", str(out)])
 

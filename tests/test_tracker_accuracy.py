@@ -1,14 +1,14 @@
-"""benchmarks/tracker_accuracy.py: the laser tracker measured against the env's true obstacles."""
+"""experiments/nav_risk/tracker_accuracy.py: the laser tracker measured against the env's true obstacles."""
 
 from __future__ import annotations
 
 import pytest
 
-from .zoo_helpers import load_benchmark
+from .zoo_helpers import load_script
 
 
 def test_tracker_finds_the_obstacles_it_sees(tmp_path):
-    ta = load_benchmark("tracker_accuracy")
+    ta = load_script("experiments/nav_risk/tracker_accuracy.py")
     m = ta.measure(episodes=1, steps=120, progress=False)
     assert m["tracks"] > 50
     assert 0.0 <= m["false_share"] < 0.3 and m["recall"] > 0.5

@@ -32,35 +32,20 @@ def test_every_agent_config_builds_and_learns(agent):
     assert model.num_timesteps >= steps
 
 
-def test_experiments_compose_with_their_names():
-    from pathlib import Path
-
-    import navzoo.zoo_configs
-
-    names = sorted(p.stem for p in (Path(navzoo.zoo_configs.__file__).parent / "experiment").glob("*.yaml"))
-    assert {"nav_td3", "nav_td3_risk", "quad_a3c", "quad_gru_a3c", "quad_gru_a3c_cl", "quad_a2c",
-            "quad_recurrent_ppo"} <= set(names)
-    for name in names:
-        cfg = compose_cfg(f"experiment={name}")
-        expected = {"quad": "QuadDepthAvoid-v0", "gravity": "GravityFromImage-v0"}.get(name.split("_")[0],
-                                                                                      "DynamicObstacleNav-v0")
-        assert cfg.name == name and cfg.env.id == expected
-
-
-@pytest.mark.parametrize("experiment", ["quad_a2c", "quad_recurrent_ppo"])
+@pytest.mark.parametrize("experiment", ["quad/a2c", "quad/recurrent_ppo"])
 def test_sb3_quad_baselines_run_on_an_episode_budget(tmp_path, experiment):
     navzoo("train", f"experiment={experiment}", f"run_root={tmp_path}", "agent.total_episodes=4",
            "agent.evaluation.milestones=[2]", "agent.evaluation.episodes=1", "callbacks.final_eval_episodes=1",
            "callbacks.progress_bar=false", "callbacks.eval_freq=100000", "agent.model.n_steps=8",
-           *(["agent.model.batch_size=8"] if experiment == "quad_recurrent_ppo" else []))
-    run = tmp_path / experiment / "0"
+           *(["agent.model.batch_size=8"] if experiment == "quad/recurrent_ppo" else []))
+    run = tmp_path / experiment / "0"  # runs/quad/a2c/0
     evaluations = json.loads((run / "evaluations.json").read_text())
     assert [e["milestone"] for e in evaluations] == [2] and (run / "final_model.zip").is_file()
 
 
 def test_vec_normalize_run_is_evaluated_with_its_statistics(tmp_path):
     navzoo("train", *tiny(tmp_path, steps=400), "env.vec_normalize=true")
-    run = tmp_path / "nav_td3" / "0"
+    run = tmp_path / "nav_risk" / "td3" / "0"
     assert (run / "vecnormalize.pkl").is_file()
     spec, env_kwargs, name, seed = spec_from_run(run)
     assert spec["vecnormalize"].endswith("vecnormalize.pkl")

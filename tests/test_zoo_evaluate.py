@@ -97,17 +97,17 @@ def test_dwa_result_file_in_parallel_workers(tmp_path):
 @pytest.fixture(scope="module")
 def trained_run(tmp_path_factory):
     root = tmp_path_factory.mktemp("runs")
-    navzoo("train", "experiment=nav_td3", *tiny(root, steps=400))
-    return root / "nav_td3" / "0"
+    navzoo("train", "experiment=nav_risk/td3", *tiny(root, steps=400))
+    return root / "nav_risk" / "td3" / "0"
 
 
 def test_trained_td3_from_run_folder(trained_run, tmp_path):
     out = navzoo("evaluate", "--run", str(trained_run), "--suite", "nav_paper_small", "--episodes", "1",
                  "--workers", "0", "--out-dir", str(tmp_path))
-    path = tmp_path / "nav_paper_small" / "nav_td3__seed0.json"
+    path = tmp_path / "nav_paper_small" / "nav_risk.td3__seed0.json"
     assert path.is_file() and "written to" in out.stdout
     spec, env_kwargs, name, seed = spec_from_run(trained_run)
-    assert spec["algo"] == "stable_baselines3.TD3" and name == "nav_td3" and env_kwargs["num_obstacles"] == 8
+    assert spec["algo"] == "stable_baselines3.TD3" and name == "nav_risk/td3" and env_kwargs["num_obstacles"] == 8
 
 
 def test_corrupt_and_missing_checkpoints_give_one_line_errors(tmp_path):
@@ -128,14 +128,16 @@ def test_space_mismatch_names_the_space(trained_run, tmp_path):
                  out_dir=tmp_path, progress=False)
 
 
-@pytest.mark.parametrize("name", ["nav_td3", "nav_td3_risk"])
+@pytest.mark.parametrize("name", ["td3", "td3_risk"])
 def test_shipped_checkpoints_evaluate(name, tmp_path):
+    from navzoo.zoo.results import canonical_name
+
     from .zoo_helpers import ROOT
 
-    run = ROOT / "benchmarks" / "checkpoints" / name
+    run = ROOT / "checkpoints" / "nav_risk" / name
     assert (run / "final_model.zip").stat().st_size < 5 * 2**20
     spec, env_kwargs, experiment, seed = spec_from_run(run)
-    assert experiment == name and (spec["env_wrappers"] != []) == (name == "nav_td3_risk")
+    assert canonical_name(experiment) == f"nav_risk/{name}" and (spec["env_wrappers"] != []) == (name == "td3_risk")
     result, _ = evaluate("nav_paper_small", spec, experiment, seed, env_kwargs, episodes=1, workers=0,
                          out_dir=tmp_path, progress=False)
     assert len(result["cells"]) == 8

@@ -16,14 +16,14 @@ def test_joblib_sweep_runs_each_seed(tmp_path):
     out = navzoo("train", "-m", "seed=0,1", *tiny(tmp_path, steps=300))  # joblib is the default launcher
     assert "Joblib" in out.stdout + out.stderr
     for seed in (0, 1):
-        assert (tmp_path / "nav_td3" / str(seed) / "final_model.zip").is_file()
+        assert (tmp_path / "nav_risk" / "td3" / str(seed) / "final_model.zip").is_file()
 
 
 @pytest.mark.skipif(importlib.util.find_spec("hydra_plugins.hydra_submitit_launcher") is None,
                     reason="hydra-submitit-launcher not installed")
 def test_submitit_local_launcher_runs_a_tiny_job(tmp_path):
     navzoo("train", "-m", "seed=5", "hydra/launcher=navzoo_local", *tiny(tmp_path, steps=300), timeout=400)
-    assert (tmp_path / "nav_td3" / "5" / "eval.json").is_file()
+    assert (tmp_path / "nav_risk" / "td3" / "5" / "eval.json").is_file()
 
 
 @pytest.mark.skipif(importlib.util.find_spec("rl_zoo3") is None, reason="rl-zoo3 not installed")

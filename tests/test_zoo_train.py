@@ -22,8 +22,8 @@ def steps_in(model_zip) -> int:
 
 
 def test_train_produces_a_complete_run_folder(tmp_path):
-    out = navzoo("train", "experiment=nav_td3", "seed=3", "curriculum=[]", *tiny(tmp_path))
-    run = tmp_path / "nav_td3" / "3"
+    out = navzoo("train", "experiment=nav_risk/td3", "seed=3", "curriculum=[]", *tiny(tmp_path))
+    run = tmp_path / "nav_risk" / "td3" / "3"
     for name in ("config.yaml", "final_model.zip", "eval.json", "checkpoints", "tb", ".hydra"):
         assert (run / name).exists(), name
     assert steps_in(run / "final_model.zip") == 600
@@ -37,18 +37,18 @@ def test_train_produces_a_complete_run_folder(tmp_path):
     # SB3 dumps its own rollout/time tags on its episode-count schedule, which tiny runs may skip
     assert {"charts/SPS", "rollout/collision_rate", "rollout/success_rate", "eval/success_rate"} <= tags, tags
     assert "final eval" in out.stdout
-    again = navzoo("train", "experiment=nav_td3", "seed=3", "curriculum=[]", *tiny(tmp_path))
+    again = navzoo("train", "experiment=nav_risk/td3", "seed=3", "curriculum=[]", *tiny(tmp_path))
     assert "complete" in again.stdout  # a finished run is left alone
-    longer = navzoo("train", "experiment=nav_td3", "seed=3", "curriculum=[]", *tiny(tmp_path, steps=800))
+    longer = navzoo("train", "experiment=nav_risk/td3", "seed=3", "curriculum=[]", *tiny(tmp_path, steps=800))
     assert "resuming" in longer.stdout and steps_in(run / "final_model.zip") == 800  # a larger budget continues
 
 
 def test_killed_run_resumes_from_its_checkpoint(tmp_path):
-    args = [sys.executable, "-m", "navzoo.zoo.cli", "train", "experiment=nav_td3", "seed=1",
+    args = [sys.executable, "-m", "navzoo.zoo.cli", "train", "experiment=nav_risk/td3", "seed=1",
             *tiny(tmp_path, steps=3000, **{"callbacks.checkpoint_freq": 400})]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(args, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    ckpts = tmp_path / "nav_td3" / "1" / "checkpoints"
+    ckpts = tmp_path / "nav_risk" / "td3" / "1" / "checkpoints"
     deadline = time.time() + 240
     while time.time() < deadline and not any(ckpts.glob("model_*.zip")):
         time.sleep(0.2)
@@ -57,16 +57,23 @@ def test_killed_run_resumes_from_its_checkpoint(tmp_path):
     proc.wait()
     saved = sorted(ckpts.glob("model_*.zip"))
     assert saved, "no checkpoint before the kill"
-    assert not (tmp_path / "nav_td3" / "1" / "final_model.zip").exists()
-    out = navzoo("train", "experiment=nav_td3", "seed=1", *tiny(tmp_path, steps=3000))
+    assert not (tmp_path / "nav_risk" / "td3" / "1" / "final_model.zip").exists()
+    out = navzoo("train", "experiment=nav_risk/td3", "seed=1", *tiny(tmp_path, steps=3000))
     assert "resuming" in out.stdout
-    assert steps_in(tmp_path / "nav_td3" / "1" / "final_model.zip") == 3000
+    assert steps_in(tmp_path / "nav_risk" / "td3" / "1" / "final_model.zip") == 3000
 
 
 def test_unknown_experiment_lists_the_choices(tmp_path):
     out = navzoo("train", "experiment=no_such_thing", f"run_root={tmp_path}", check=False)
     assert out.returncode != 0
-    assert "no_such_thing" in out.stderr and "nav_td3" in out.stderr
+    assert "no_such_thing" in out.stderr and "demo" in out.stderr
+
+
+def test_train_help_lists_the_canonical_presets(tmp_path):
+    out = navzoo("train", "--help")
+    groups = dict(line.split(": ", 1) for line in out.stdout.splitlines() if line.startswith("experiment/"))
+    assert "td3_risk" in groups["experiment/nav_risk"] and "gru_a3c_cl_no_movers" in groups["experiment/quad"]
+    assert "gravity_mle" in groups["experiment/attitude"]
 
 
 def test_unknown_override_key_fails_fast(tmp_path):
@@ -81,11 +88,11 @@ def test_bad_env_keyword_names_the_key(tmp_path):
 
 
 def test_curriculum_stages_run_in_order_with_the_wrappers(tmp_path):
-    out = navzoo("train", "experiment=nav_td3_risk", *tiny(tmp_path, steps=600))
+    out = navzoo("train", "experiment=nav_risk/td3_risk", *tiny(tmp_path, steps=600))
     stages = [line for line in out.stdout.splitlines() if line.startswith("curriculum stage")]
     assert len(stages) == 3 and "until step 60" in stages[0] and "num_obstacles" in stages[0]
     assert "static" in stages[1] and "until step 600" in stages[2]
-    run = tmp_path / "nav_td3_risk" / "0"
+    run = tmp_path / "nav_risk" / "td3_risk" / "0"
     assert steps_in(run / "final_model.zip") == 600
     ev = json.loads((run / "eval.json").read_text())
     assert ev["episodes"] == 3

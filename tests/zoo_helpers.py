@@ -32,12 +32,14 @@ def navzoo(*args: str, check: bool = True, timeout: int = 300) -> subprocess.Com
     return out
 
 
-def load_benchmark(name: str):
-    """Import ``benchmarks/<name>.py`` as a module (benchmarks is not a package)."""
+def load_script(relative: str):
+    """Import a script of the repository (``benchmarks/throughput.py``, ``experiments/quad/quad_failures.py``)."""
     import importlib.util
 
-    script = Path(__file__).resolve().parent.parent / "benchmarks" / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(f"navzoo_benchmark_{name}", script)
+    script = ROOT / relative
+    if not script.is_file():
+        raise FileNotFoundError(f"no script {script}")
+    spec = importlib.util.spec_from_file_location(f"navzoo_script_{script.stem}", script)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module

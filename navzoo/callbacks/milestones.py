@@ -23,6 +23,8 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
+from navzoo.core.seeding import TRAINING_EVAL_SEED_BASE
+
 __all__ = ["MilestoneEvalCallback", "play_episodes"]
 
 
@@ -54,8 +56,9 @@ def play_episodes(model, env, episodes: int, seed_base: int, normalize=None) -> 
 class MilestoneEvalCallback(BaseCallback):
     """Evaluate at training-episode milestones and stop after ``total_episodes``."""
 
-    def __init__(self, env_id, env_kwargs: dict, milestones, episodes: int = 50, seed_base: int = 5_000_000,
-                 total_episodes: int | None = None, log_path: str | Path | None = None, verbose: int = 0):
+    def __init__(self, env_id, env_kwargs: dict, milestones, episodes: int = 50,
+                 seed_base: int = TRAINING_EVAL_SEED_BASE, total_episodes: int | None = None,
+                 log_path: str | Path | None = None, verbose: int = 0):
         super().__init__(verbose)
         self.milestones = sorted(int(m) for m in milestones)
         if episodes < 1:

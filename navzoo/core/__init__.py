@@ -1,1 +1,1 @@
-"""Small shared maths: angles, ray casting, geometry, validated configs."""
+"""Small shared maths: angles, rotations and quaternions, ray casting, geometry, validated configs, seed ranges."""

@@ -1,4 +1,4 @@
-"""Rotations and the gravity-label convention shared by the attitude env and estimators.
+"""Rotations, quaternions and the gravity-label convention shared by the envs and estimators.
 
 Frames: world x forward (east-ish), y left, z up; body frame FLU (x forward, y left,
 z up). Attitude is ZYX Euler (yaw psi, pitch theta, roll phi): ``R = Rz(psi) Ry(theta)
@@ -11,10 +11,18 @@ which is also the EKF's measurement model h(x). Level gives (0, 0, -1); rolling 
 gives (0, -sin r, -cos r); pitching by +p gives (sin p, 0, -cos p). Inverse:
 ``roll = atan2(-g_y, -g_z)``, ``pitch = atan2(g_x, sqrt(g_y^2 + g_z^2))``.
 
-All functions broadcast over leading dimensions (numpy, no loops).
+The rotation and attitude functions broadcast over leading dimensions (numpy, no loops).
+
+Quaternions come in two orders. pybullet's (x, y, z, w), scalar last: ``quat_to_matrix`` and
+``quat_to_euler`` take one such quaternion as plain Python floats, because the quadrotor's
+controller calls them per physics tick, where numpy's per-call overhead would cost more than
+the arithmetic. ``ahrs``' (w, x, y, z), scalar first: ``quaternion_from_roll_pitch`` and
+``roll_pitch_from_quaternion`` (numpy, broadcasting).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -29,6 +37,10 @@ __all__ = [
     "attitude_from_gravity",
     "attitude_error_deg",
     "euler_rate_matrix",
+    "quat_to_matrix",
+    "quat_to_euler",
+    "quaternion_from_roll_pitch",
+    "roll_pitch_from_quaternion",
 ]
 
 
@@ -85,7 +97,7 @@ def attitude_from_gravity(g):
 
 
 def attitude_error_deg(est_roll, est_pitch, true_roll, true_pitch):
-    """Absolute roll and pitch errors in degrees, wrapped with atan2(sin, cos)."""
+    """Absolute roll and pitch errors in degrees, the differences wrapped to [-pi, pi) first."""
     er = np.abs(wrap_angle(np.asarray(est_roll) - np.asarray(true_roll)))
     ep = np.abs(wrap_angle(np.asarray(est_pitch) - np.asarray(true_pitch)))
     return np.degrees(er), np.degrees(ep)
@@ -102,3 +114,42 @@ def euler_rate_matrix(roll, pitch):
     row0 = np.stack([o, sr * tp, cr * tp], axis=-1)
     row1 = np.stack([z, cr, -sr], axis=-1)
     return np.stack([row0, row1], axis=-2)
+
+
+def quat_to_matrix(q) -> tuple[float, ...]:
+    """Row-major body-to-world rotation matrix of a unit quaternion (x, y, z, w)."""
+    x, y, z, w = q
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    return (
+        1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy),
+        2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx),
+        2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy),
+    )  # fmt: skip
+
+
+def quat_to_euler(q) -> tuple[float, float, float]:
+    """Roll, pitch, yaw (ZYX, rad) of a unit quaternion (x, y, z, w)."""
+    x, y, z, w = q
+    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return roll, pitch, yaw
+
+
+def quaternion_from_roll_pitch(roll, pitch):
+    """Unit quaternion (w, x, y, z) of R = Ry(pitch) Rx(roll) (yaw 0), body to world."""
+    cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
+    cp, sp = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
+    return np.array([cp * cr, cp * sr, sp * cr, -sp * sr])
+
+
+def roll_pitch_from_quaternion(q):
+    """(roll, pitch) in our convention from body-to-world quaternions (..., 4), (w, x, y, z)."""
+    q = np.asarray(q, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    # third row of R(q), negated: the world down vector (0, 0, -1) in the body frame
+    g = -np.stack([2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)], axis=-1)
+    return attitude_from_gravity(g)

@@ -6,8 +6,8 @@
     navzoo evaluate --run runs/quad/gru_a3c_cl/0 --suite quad_levels --averaged   # GRU-A3C's weight average
 
 The result goes to ``<out_dir>/<suite>/<experiment>__seed<k>.json`` (a ``/`` in the name
-becomes ``.``) and holds the env id, a config hash (suite cells + env keywords + agent spec), the agent, the seed, per-cell
-metrics (``navzoo.zoo.episodes.cell_metrics``) and every episode's raw record.
+becomes ``.``) and holds the env id, a config hash (suite cells + env keywords + agent spec),
+the agent, the seed, per-cell metrics (``navzoo.zoo.episodes.cell_metrics``) and every episode's raw record.
 """
 
 from __future__ import annotations

@@ -29,7 +29,8 @@ from navzoo.zoo.tables.suites import aggregate, load_results, plot_suite, suite_
 __all__ = ["is_research_variant", "write_leaderboard", "update_readme", "HEADLINES", "main"]
 
 _RESEARCH_PREFIXES = ("nav_", "quad_", "gravity_")
-_BLOCK = re.compile(r"(<!-- navzoo:table (?P<name>[a-z_]+) -->\n).*?(\n<!-- /navzoo:table -->)", re.S)
+_BLOCK = re.compile(r"<!-- navzoo:table (?P<name>[a-z_]+) -->\n(?:(?!<!-- navzoo:table ).)*?<!-- /navzoo:table -->",
+                    re.S)  # one generated block of a README, empty or not
 NAV_SUITE = "nav_paper"
 
 
@@ -126,7 +127,7 @@ def update_readme(readme: str | Path, headlines: dict[str, str]) -> bool:
     def fill(m: re.Match) -> str:
         if m["name"] not in headlines:
             raise ValueError(f"{readme}: no generated table named {m['name']!r} (known: {', '.join(headlines)})")
-        return m.group(1) + headlines[m["name"]] + m.group(3)
+        return f"<!-- navzoo:table {m['name']} -->\n{headlines[m['name']]}\n<!-- /navzoo:table -->"
 
     new = _BLOCK.sub(fill, text)
     if new != text:

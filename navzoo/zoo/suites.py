@@ -3,7 +3,8 @@
 A suite is a list of cells (env keyword overrides) with a number of episodes per cell and
 a seed block per cell. Evaluation seeds start at 1,000,000 and never overlap the seeds
 used in training (SB3 seeds training envs with ``seed + i`` for small run seeds, and the
-evaluation during training uses 5,000,000 and up), so no agent is tuned on them.
+evaluation during training uses 5,000,000 and up; the ranges: ``navzoo.core.seeding``), so
+no agent is tuned on them.
 
 ``nav_paper``: the nav_risk paper's 8 test cells, 4 / 6 / 8 / 14 dynamic obstacles at
 0.3 m/s ("low") and 1.5 m/s ("high"), 100 episodes each. ``nav_paper_small`` is the same
@@ -28,9 +29,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from navzoo.core.seeding import SUITE_CELL_SEEDS, SUITE_SEED_BASE
+
 __all__ = ["Cell", "Suite", "SUITES", "get_suite", "EVAL_SEED_BASE", "NAV_TEST_WORLD"]
 
-EVAL_SEED_BASE = 1_000_000
+EVAL_SEED_BASE = SUITE_SEED_BASE  # the first reset seed of the test suites
 
 
 @dataclass(frozen=True)
@@ -52,11 +55,11 @@ class Suite:
     seed_base: int = EVAL_SEED_BASE
 
     def seeds(self, cell_index: int, episodes: int | None = None) -> list[int]:
-        """The reset seeds of a cell (disjoint blocks of 10,000 per cell)."""
+        """The reset seeds of a cell (disjoint blocks of ``SUITE_CELL_SEEDS`` = 10,000 per cell)."""
         n = self.episodes if episodes is None else episodes
-        if not 0 < n <= 10_000:
-            raise ValueError(f"episodes={n} must lie in [1, 10000]")
-        return (self.seed_base + 10_000 * cell_index + np.arange(n)).tolist()
+        if not 0 < n <= SUITE_CELL_SEEDS:
+            raise ValueError(f"episodes={n} must lie in [1, {SUITE_CELL_SEEDS}]")
+        return (self.seed_base + SUITE_CELL_SEEDS * cell_index + np.arange(n)).tolist()
 
 
 # world keys every nav test cell pins (their env defaults): training-time randomisation must not leak into a test

@@ -73,6 +73,7 @@ from navzoo.agents.a3c.worker import (
     worker_main,
 )
 from navzoo.callbacks.curriculum import LevelCurriculum
+from navzoo.core.seeding import TRAINING_EVAL_SEED_BASE
 
 __all__ = ["GRUA3C", "A3C", "WorkerError", "AVERAGED_SUFFIX", "snapshot_path", "evaluate_checkpoint"]
 
@@ -138,7 +139,7 @@ class GRUA3C:
                  bptt_window: int = 0,
                  curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
                  eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
-                 eval_seed_base: int = 5_000_000, checkpoint_every: int = 500, log_window: int = 100,
+                 eval_seed_base: int = TRAINING_EVAL_SEED_BASE, checkpoint_every: int = 500, log_window: int = 100,
                  snapshot_every: int = 0):
         if n_workers < 1:
             raise ValueError(f"n_workers={n_workers!r} must be >= 1")

@@ -1,16 +1,19 @@
 """A privileged planner for QuadDepthAvoid-v0: it knows the course map and follows a shortest path.
 
 Not a fair competitor of the depth-image agents: it reads the course of the env it flies
-(``env.unwrapped.course``: trees, boxes, walls and the movers' motion). Each episode it
-solves proves that course solvable with the env's vehicle, controller and step budget,
-so its success rate per level is a floor under what a policy can reach there: it answers
-"can level 4 be flown in 200 steps at all?", which the learning curves cannot.
+through the env's privileged interface (attributes of ``env.unwrapped``, listed in the
+QuadDepthAvoid-v0 docstring: ``course`` with its goal, width, static-obstacle grid
+``occupancy`` and the movers' ``mover_positions``; ``distance_scale``; ``config``), so it
+imports no env. Each episode it solves proves that course solvable with the env's vehicle,
+controller and step budget, so its success rate per level is a floor under what a policy
+can reach there: it answers "can level 4 be flown in 200 steps at all?", which the
+learning curves cannot.
 
 Plan (once per episode): the static obstacles rasterised at ``resolution``
-(``navzoo.envs.quad.levels.course_occupancy``); cells nearer than ``inflation`` to an
-obstacle or to the corridor edge removed; each free cell costing ``1 + k_clear /
-clearance`` per metre (scipy's Euclidean distance transform); the cost-to-go to the goal
-cell and its predecessors from scipy's Dijkstra on the 8-connected grid.
+(``course.occupancy``); cells nearer than ``inflation`` to an obstacle or to the corridor
+edge removed; each free cell costing ``1 + k_clear / clearance`` per metre (scipy's
+Euclidean distance transform); the cost-to-go to the goal cell and its predecessors from
+scipy's Dijkstra on the 8-connected grid.
 
 Follow (every step):
 - the vehicle position comes from the observation (goal distance and bearing, yaw from
@@ -26,7 +29,8 @@ Follow (every step):
 It has SB3's ``predict`` call and no recurrent state: the plan and the mover clock are
 keyed by the course object, one ``predict`` per env step. Observation entries are read
 through the env's ``state_layout``. Defaults were tuned on level-4 courses of seeds
-2,000,000 onward, disjoint from the ``quad_levels`` evaluation seeds.
+2,000,000 onward (``navzoo.core.seeding.TUNING_SEED_BASE``), disjoint from the
+``quad_levels`` evaluation seeds.
 """
 
 from __future__ import annotations
@@ -38,27 +42,21 @@ from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from navzoo.envs.quad.levels import Course, course_occupancy
+from navzoo.core.angles import wrap_angle
+from navzoo.core.rotations import quat_to_euler
 
 __all__ = ["CoursePlanner", "plan_course"]
-
-# the env's goal-distance normalisation (navzoo.envs.quad.env.DISTANCE_SCALE; a test keeps them equal).
-# Not imported: that module loads pybullet, which prints to stderr in every CLI that imports the policies.
-DISTANCE_SCALE = 25.0  # m
-
-def _yaw_from_quaternion(qx: float, qy: float, qz: float, qw: float) -> float:
-    return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
 
 
 class CoursePlan:
     """Cost-to-go and predecessors of a course's free grid cells toward its goal."""
 
-    def __init__(self, course: Course, resolution: float, inflation: float, k_clear: float):
+    def __init__(self, course, resolution: float, inflation: float, k_clear: float):
         half = course.width / 2.0
         self.resolution = resolution
         self.xs = np.arange(-2.0, course.goal[0] + 2.0, resolution) + resolution / 2.0
         self.ys = np.arange(-half, half, resolution) + resolution / 2.0
-        occ = course_occupancy(course, self.xs, self.ys, movers_at=None)
+        occ = course.occupancy(self.xs, self.ys, movers_at=None)
         clearance = ndimage.distance_transform_edt(~occ) * resolution
         edge = half - np.abs(self.ys)[None, :]
         clearance = np.minimum(clearance, np.broadcast_to(edge, occ.shape))
@@ -145,8 +143,8 @@ class CoursePlan:
         return np.array(points)
 
 
-def plan_course(course: Course, resolution: float = 0.1, inflation: float = 0.5, k_clear: float = 0.5) -> CoursePlan:
-    """The shortest-path plan of ``course`` (static obstacles, inflated by ``inflation`` m)."""
+def plan_course(course, resolution: float = 0.1, inflation: float = 0.5, k_clear: float = 0.5) -> CoursePlan:
+    """The shortest-path plan of ``course`` (an env's ``course``: static obstacles, inflated by ``inflation`` m)."""
     if not 0.0 < resolution <= 0.5:
         raise ValueError(f"resolution={resolution!r} must be in (0, 0.5] m")
     if inflation < 0.0:
@@ -184,26 +182,28 @@ class CoursePlanner:
             raise ValueError(f"turn_slow={turn_slow!r} must be > 0 rad")
         self.turn_slow = float(turn_slow)
         self.preview = tuple(sorted(float(d) for d in preview if d > lookahead))
-        self._course: Course | None = None
+        self._course = None
         self._plan: CoursePlan | None = None
         self._steps = 0
 
     @classmethod
     def from_env(cls, env, **kwargs) -> CoursePlanner:
+        """The planner of ``env``, reading its privileged interface (``state_layout``, ``course``, ...)."""
         layout = getattr(env.unwrapped, "state_layout", None)
-        if layout is None or not hasattr(env.unwrapped, "course"):
-            raise ValueError(f"{env} has no state_layout / course; the course planner needs QuadDepthAvoid-v0")
+        if layout is None or not all(hasattr(env.unwrapped, name) for name in ("course", "distance_scale", "config")):
+            raise ValueError(f"{env} has no state_layout / course / distance_scale / config; the course planner "
+                             "needs QuadDepthAvoid-v0")
         return cls(env.unwrapped, layout, **kwargs)
 
     def pose(self, state: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, float]:
         """Vehicle (x, y) and yaw from one observation's state vector and the known goal."""
         ix = self.index
-        yaw = _yaw_from_quaternion(*(float(state[ix[q]]) for q in ("qx", "qy", "qz", "qw")))
-        distance = float(state[ix["goal_distance"]]) * DISTANCE_SCALE
+        yaw = quat_to_euler([float(state[ix[q]]) for q in ("qx", "qy", "qz", "qw")])[2]
+        distance = float(state[ix["goal_distance"]]) * self.env.distance_scale
         direction = yaw + float(state[ix["goal_bearing"]]) * math.pi
         return goal - distance * np.array([math.cos(direction), math.sin(direction)]), yaw
 
-    def _time_movers(self, course: Course, xy: np.ndarray, speed_cap: float) -> float:
+    def _time_movers(self, course, xy: np.ndarray, speed_cap: float) -> float:
         """The fastest speed action <= ``speed_cap`` whose run along the path keeps clear of the movers.
 
         Candidates from -1 (slowest) to the cap are rolled out at constant speed over
@@ -239,7 +239,7 @@ class CoursePlanner:
         xy, yaw = self.pose(vec, np.asarray(course.goal, dtype=np.float64))
         points = self._plan.lookahead_points(xy, [self.lookahead, *self.preview])
         errors = np.arctan2(points[:, 1] - xy[1], points[:, 0] - xy[0]) - yaw
-        errors = (errors + np.pi) % (2.0 * np.pi) - np.pi
+        errors = wrap_angle(errors)
         error = float(errors[0])
         # slow down for the sharpest turn coming up (the yaw rate is limited) and near obstacles
         turn = max(0.0, 1.0 - float(np.abs(errors).max()) / self.turn_slow)

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from navzoo.agents.classical.observation import as_batch, require_layout
+from navzoo.core.angles import wrap_angle
 
 __all__ = ["DynamicWindowApproach", "RobotLimits"]
 
@@ -110,7 +111,7 @@ class DynamicWindowApproach:
         stop_ok = v <= np.sqrt(2.0 * lim.a_max * np.maximum(clearance - self.safety_margin, 0.0))
         admissible = (clearance > self.safety_margin) & stop_ok
         bearing_end = np.arctan2(goal[1] - y[:, -1], goal[0] - x[:, -1]) - th[:, -1]
-        bearing_end = (bearing_end + np.pi) % (2 * np.pi) - np.pi
+        bearing_end = wrap_angle(bearing_end)
         heading = 1.0 - np.abs(bearing_end) / np.pi
         clear = np.minimum(clearance, self.clearance_cap) / self.clearance_cap
         speed = v / lim.v_max

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from navzoo.agents.classical.observation import as_batch, require_layout
+from navzoo.core.angles import wrap_angle
 
 __all__ = ["GapFollowingGoToGoal"]
 
@@ -55,7 +56,7 @@ class GapFollowingGoToGoal:
         # a sector is free when it and both neighbours are clear (robot width)
         neigh = np.minimum(np.minimum(sectors, np.roll(sectors, 1, axis=1)), np.roll(sectors, -1, axis=1))
         free = (neigh > self.clear_range) & self._forward
-        diff = np.abs((self.angles[None] - bearing[:, None] + np.pi) % (2 * np.pi) - np.pi)
+        diff = np.abs(wrap_angle(self.angles[None] - bearing[:, None]))
         cost = np.where(free, diff, np.inf)
         best = np.argmin(cost, axis=1)
         blocked = ~free.any(axis=1)

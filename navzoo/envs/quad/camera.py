@@ -14,8 +14,8 @@ import math
 import numpy as np
 import pybullet as p
 
+from navzoo.core.rotations import quat_to_matrix
 from navzoo.envs.quad.config import QuadConfig
-from navzoo.envs.quad.controller import quat_to_matrix
 
 __all__ = ["DepthCamera", "zbuffer_to_depth", "body_column_fractions", "CAMERA_OFFSET"]
 

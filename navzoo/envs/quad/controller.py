@@ -19,7 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ControllerGains", "CascadedController", "quat_to_matrix", "quat_to_euler", "mixer_matrix"]
+from navzoo.core.angles import wrap_angle_float
+from navzoo.core.rotations import quat_to_euler, quat_to_matrix
+
+__all__ = ["ControllerGains", "CascadedController", "mixer_matrix"]
 
 GRAVITY = 9.81
 
@@ -41,28 +44,6 @@ class ControllerGains:
     integral_limit: float = 2.0  # m/s^2
 
 
-def quat_to_matrix(q) -> tuple[float, ...]:
-    """Row-major body-to-world rotation matrix of a unit quaternion (x, y, z, w)."""
-    x, y, z, w = q
-    xx, yy, zz = x * x, y * y, z * z
-    xy, xz, yz = x * y, x * z, y * z
-    wx, wy, wz = w * x, w * y, w * z
-    return (
-        1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy),
-        2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx),
-        2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy),
-    )  # fmt: skip
-
-
-def quat_to_euler(q) -> tuple[float, float, float]:
-    """Roll, pitch, yaw (ZYX, rad) of a unit quaternion (x, y, z, w)."""
-    x, y, z, w = q
-    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return roll, pitch, yaw
-
-
 def mixer_matrix(arm_length: float, drag_torque_ratio: float) -> np.ndarray:
     """(4, 4) map from motor thrusts to (thrust, torque x, torque y, torque z), X layout.
 
@@ -73,10 +54,6 @@ def mixer_matrix(arm_length: float, drag_torque_ratio: float) -> np.ndarray:
     pos = np.array([[a, a], [-a, a], [-a, -a], [a, -a]])
     spin = np.array([-1.0, 1.0, -1.0, 1.0])
     return np.stack([np.ones(4), pos[:, 1], -pos[:, 0], spin * drag_torque_ratio])
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _clip(v: float, lo: float, hi: float) -> float:
@@ -117,7 +94,7 @@ class CascadedController:
         R = quat_to_matrix(quaternion)
         roll, pitch, yaw = quat_to_euler(quaternion)
         # references
-        self.yaw_ref = _wrap(self.yaw_ref + yaw_rate_cmd * dt)
+        self.yaw_ref = wrap_angle_float(self.yaw_ref + yaw_rate_cmd * dt)
         self.altitude_ref = _clip(self.altitude_ref + climb_cmd * dt, *altitude_bounds)
         cy, sy = math.cos(self.yaw_ref), math.sin(self.yaw_ref)
         vx_des, vy_des = speed_cmd * cy, speed_cmd * sy
@@ -145,7 +122,7 @@ class CascadedController:
         # attitude -> body rates (small-angle: Euler-angle rates ~ body rates)
         p_des = _clip(g.attitude_p * (roll_des - roll), -g.max_rate, g.max_rate)
         q_des = _clip(g.attitude_p * (pitch_des - pitch), -g.max_rate, g.max_rate)
-        r_des = _clip(yaw_rate_cmd + g.yaw_p * _wrap(self.yaw_ref - yaw), -g.max_rate, g.max_rate)
+        r_des = _clip(yaw_rate_cmd + g.yaw_p * wrap_angle_float(self.yaw_ref - yaw), -g.max_rate, g.max_rate)
         # body rates from the world-frame angular velocity (omega_b = R^T omega_w)
         wx, wy, wz = omega_world
         p = R[0] * wx + R[3] * wy + R[6] * wz

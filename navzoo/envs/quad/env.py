@@ -13,9 +13,10 @@ from gymnasium import spaces
 
 from navzoo.core.angles import wrap_angle
 from navzoo.core.config import build_config, check_render_mode
+from navzoo.core.rotations import quat_to_euler, quat_to_matrix
 from navzoo.envs.quad.camera import DepthCamera, body_column_fractions
 from navzoo.envs.quad.config import CEILING, FLOOR, QuadConfig
-from navzoo.envs.quad.controller import CascadedController, quat_to_euler, quat_to_matrix
+from navzoo.envs.quad.controller import CascadedController
 from navzoo.envs.quad.levels import LEVELS, Course, generate_course, mover_closest_approach, nearest_obstacle
 from navzoo.envs.quad.reward import reward_terms
 from navzoo.envs.quad.vehicle import BODY_HALF_EXTENTS, PHYSICS_DT, Quadrotor
@@ -141,6 +142,19 @@ class QuadDepthAvoidEnv(gym.Env):
     pixels that show a mover in the newest noise-free depth image (pybullet's segmentation
     buffer), left strip first.
 
+    ## Privileged interface
+    Read-only attributes of ``env.unwrapped`` for oracle agents (the course planner,
+    ``navzoo.agents.classical.CoursePlanner``) and analysis; they are no part of the
+    observation, and agents read them without importing this package:
+
+    - ``course``: the current ``navzoo.envs.quad.levels.Course`` (None before the first
+      reset): ``goal`` (2,), ``width``, ``trees``, ``boxes``, ``movers`` (K, 5),
+      ``mover_positions(t)`` (the movers' centres t s after the reset) and
+      ``occupancy(xs, ys, movers_at=None)`` (the static obstacles rasterised on a grid);
+    - ``state_layout``: the names of the ``state`` entries (``state_layout(config)``);
+    - ``distance_scale``: metres per unit of the ``goal_distance`` entry (25);
+    - ``config``: the ``QuadConfig`` (``control_period``, ``speed_limits``, ...).
+
     ## Arguments
     ```python
     import gymnasium as gym
@@ -166,6 +180,7 @@ class QuadDepthAvoidEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    distance_scale: float = DISTANCE_SCALE  # the goal-distance normaliser (privileged interface)
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any):
         check_render_mode(render_mode, self.metadata)

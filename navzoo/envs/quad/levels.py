@@ -94,6 +94,10 @@ class Course:
         y = np.where(s <= span, s, 2.0 * span - s) - half
         return np.stack([np.broadcast_to(x, y.shape), y], axis=-1)
 
+    def occupancy(self, xs: np.ndarray, ys: np.ndarray, movers_at: float | None = None) -> np.ndarray:
+        """``course_occupancy`` of this course: True where a cell centre (xs[i], ys[j]) lies in an obstacle."""
+        return course_occupancy(self, xs, ys, movers_at=movers_at)
+
 
 def _zone(level: Level) -> tuple[float, float]:
     return 2.5, level.goal_distance - 1.5

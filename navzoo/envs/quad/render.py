@@ -11,7 +11,7 @@ import cv2
 import numpy as np
 import pybullet as p
 
-from navzoo.envs.quad.controller import quat_to_euler
+from navzoo.core.rotations import quat_to_euler
 
 __all__ = ["render_frame", "depth_to_rgb"]
 

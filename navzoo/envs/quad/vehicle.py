@@ -16,8 +16,9 @@ import math
 import numpy as np
 import pybullet as p
 
+from navzoo.core.rotations import quat_to_matrix
 from navzoo.envs.quad.config import QuadConfig
-from navzoo.envs.quad.controller import GRAVITY, mixer_matrix, quat_to_matrix
+from navzoo.envs.quad.controller import GRAVITY, mixer_matrix
 
 __all__ = ["Quadrotor"]
 

@@ -11,7 +11,8 @@ with ``g_world = (0, 0, -9.81)``: at rest ``f / |f| = R^T (0, 0, 1)``. So our bo
 gyro/accelerometer samples go in unchanged, and ahrs' Earth frame is a z-up frame that differs from
 our world frame only by a yaw, which roll and pitch do not see. The down vector in the body frame is
 ``-R(q)^T e_z = -(third row of R(q))`` and roll/pitch come from ``attitude_from_gravity``
-(navzoo.core.rotations) - no Euler conversion of ahrs (whose ``to_angles`` uses another convention).
+(``roll_pitch_from_quaternion`` in navzoo.core.rotations) - no Euler conversion of ahrs (whose
+``to_angles`` uses another convention).
 
 Two ahrs quirks handled here: its ``updateIMU`` returns q unchanged when the gyro sample is exactly
 zero (so a perfectly static, noise-free IMU would never be corrected); we pass a 1e-100 rad/s
@@ -28,9 +29,9 @@ import math
 
 import numpy as np
 
-from navzoo.core.rotations import attitude_from_gravity
+from navzoo.core.rotations import quaternion_from_roll_pitch, roll_pitch_from_quaternion
 
-__all__ = ["madgwick_roll_pitch", "mahony_roll_pitch", "quaternion_from_roll_pitch", "roll_pitch_from_quaternion"]
+__all__ = ["madgwick_roll_pitch", "mahony_roll_pitch"]
 
 _TINY_RATE = np.array([1e-100, 0.0, 0.0])  # its norm must not underflow to 0
 
@@ -44,23 +45,6 @@ def _ahrs_filters():
             "pip install -c constraints.txt ahrs"
         ) from exc
     return filters
-
-
-def quaternion_from_roll_pitch(roll, pitch):
-    """Unit quaternion (w, x, y, z) of R = Ry(pitch) Rx(roll) (yaw 0), body to world."""
-    cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
-    cp, sp = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
-    return np.array([cp * cr, cp * sr, sp * cr, -sp * sr])
-
-
-def roll_pitch_from_quaternion(q):
-    """(roll, pitch) in our convention from body-to-world quaternions (..., 4), (w, x, y, z)."""
-    q = np.asarray(q, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    # third row of R(q), negated: the world down vector (0, 0, -1) in the body frame
-    g = -np.stack([2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)], axis=-1)
-    return attitude_from_gravity(g)
 
 
 def _inputs(gyr, acc, dt, roll0, pitch0):

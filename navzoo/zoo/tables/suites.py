@@ -45,7 +45,7 @@ def load_results(results_dir: str | Path) -> dict[str, dict[str, list[dict]]]:
         name = canonical_name(data["experiment"])
         key = (data["suite"], name, int(data["seed"]))
         if key in seen:
-            raise ValueError(f"result files {seen[key]} and {path} are both {name} seed {key[2]} on {key[0]}")
+            raise ValueError(f"result files {seen[key]} and {path} are both a seed {key[2]} of {name} on {key[0]}")
         seen[key] = path
         out[data["suite"]][name].append(data)
     return {s: dict(v) for s, v in out.items()}

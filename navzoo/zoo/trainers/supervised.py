@@ -1,11 +1,12 @@
-"""``navzoo train experiment=gravity_mle`` (or ``gravity_regression``): the gravity CNN.
+"""The supervised trainer of ``navzoo train``: the gravity CNN (agent configs with ``kind: gravity_cnn``).
 
-Agent configs with ``kind: gravity_cnn`` land here (spec/attitude.md, "Network (MLE)").
-The datasets come from GravityFromImage-v0's static mode (``navzoo dataset gravity``) and
-are written on first use under ``data_root`` with the split seeds of the config (train 0,
-validation 1, test 2: disjoint towns and poses). Training: Adam, the head's loss (NLL of
-the label under N(mu, L L^T), or MSE), the spec's augmentation on the fly, TensorBoard
-scalars per epoch, a checkpoint per epoch (rerunning resumes).
+``navzoo train experiment=attitude/gravity_mle`` (or ``attitude/gravity_regression``;
+spec/attitude.md, "Network (MLE)"). The datasets come from GravityFromImage-v0's static
+mode (``navzoo dataset gravity``) and are written on first use under ``data_root`` with the
+split seeds of the config (train 0, validation 1, test 2: disjoint towns and poses).
+Training: Adam, the head's loss (NLL of the label under N(mu, L L^T), or MSE), the spec's
+augmentation on the fly, TensorBoard scalars per epoch, a checkpoint per epoch (rerunning
+resumes).
 
 After training, on the **validation** split only:
 - the residual variance (the fixed R of the regression head in the EKF), and for the MLE
@@ -29,6 +30,8 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
+
+from navzoo.zoo.runs import finished_result, run_dir_for, save_run_config, write_eval
 
 __all__ = ["run_gravity_training", "ensure_split", "attitude_mae", "residual_variance"]
 
@@ -108,19 +111,18 @@ def run_gravity_training(cfg: DictConfig) -> dict:
         rejection_score_cov,
         save_checkpoint,
     )
-    from navzoo.zoo.train import run_dir_for
 
+    torch.set_num_threads(int(cfg.torch_threads))
     agent = cfg.agent
     run_dir = run_dir_for(cfg)
     final_path, ckpt_path = run_dir / "final_model.pt", run_dir / "checkpoint.pt"
-    if cfg.resume and (run_dir / "eval.json").exists() and final_path.exists():
-        print(f"run {run_dir} is complete; nothing to do (resume=false starts it over)")
-        return json.loads((run_dir / "eval.json").read_text())
+    done = finished_result(cfg, run_dir, final_path.exists())
+    if done is not None:
+        return done
     if not cfg.resume:
         for p in (final_path, ckpt_path, run_dir / "eval.json"):
             p.unlink(missing_ok=True)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+    save_run_config(cfg, run_dir)
     seed = int(cfg.seed)
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
@@ -209,7 +211,7 @@ def run_gravity_training(cfg: DictConfig) -> dict:
     mean_label = train["gravity"].mean(axis=0)
     result["test"]["statistics_mae_roll"], result["test"]["statistics_mae_pitch"] = attitude_mae(
         np.broadcast_to(mean_label / np.linalg.norm(mean_label), test["gravity"].shape), test["gravity"])
-    (run_dir / "eval.json").write_text(json.dumps(result, indent=1))
+    write_eval(run_dir, result, indent=1, end="")
     t = result["test"]
     rejected = (f"; with rejection {t['mae_roll_rejected']} / {t['mae_pitch_rejected']} keeping "
                 f"{t['kept_fraction']:.2f}") if "kept_fraction" in t else ""

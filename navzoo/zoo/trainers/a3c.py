@@ -1,4 +1,4 @@
-"""``navzoo train`` for the A3C family (agent configs with ``kind: a3c``).
+"""The A3C-family trainer of ``navzoo train`` (agent configs with ``kind: a3c``).
 
 Run folder as for SB3 runs: ``config.yaml``, ``tb/``, ``checkpoint.pt`` (every
 ``checkpoint_every`` episodes, at the end and on Ctrl-C), ``evaluations.json`` (the
@@ -8,16 +8,15 @@ the training env). Rerunning resumes from ``checkpoint.pt`` unless ``resume=fals
 
 from __future__ import annotations
 
-import json
 import sys
 import time
-from pathlib import Path
 
+import torch
 from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
 
 from navzoo.callbacks.curriculum import LevelCurriculum
-from navzoo.zoo.episodes import cell_metrics, evaluate_cells
+from navzoo.zoo.runs import final_evaluation, finished_result, run_dir_for, save_run_config
 
 __all__ = ["run_a3c_training", "build_a3c_agent"]
 
@@ -41,19 +40,17 @@ def build_a3c_agent(cfg: DictConfig):
 
 def run_a3c_training(cfg: DictConfig) -> dict:
     """Train (or resume) an A3C-family run; returns the final evaluation."""
-    from navzoo.zoo.train import run_dir_for
-
+    torch.set_num_threads(int(cfg.torch_threads))
     run_dir = run_dir_for(cfg)
     final_path = run_dir / "final_model.pt"
     total = int(cfg.agent.total_episodes)
     if not cfg.resume:
         for name in ("checkpoint.pt", "final_model.pt", "eval.json", "evaluations.json"):
             (run_dir / name).unlink(missing_ok=True)
-    elif (run_dir / "eval.json").exists() and final_path.exists():
-        print(f"run {run_dir} is complete; nothing to do (resume=false starts it over)")
-        return json.loads((run_dir / "eval.json").read_text())
-    run_dir.mkdir(parents=True, exist_ok=True)
-    OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+    done = finished_result(cfg, run_dir, final_path.exists())
+    if done is not None:
+        return done
+    save_run_config(cfg, run_dir)
     agent = build_a3c_agent(cfg)
     t0 = time.perf_counter()
     try:
@@ -64,23 +61,9 @@ def run_a3c_training(cfg: DictConfig) -> dict:
         raise SystemExit(130) from None
     seconds = time.perf_counter() - t0
     agent.save(final_path)
-    result = _final_eval(cfg, run_dir, final_path)
+    result = final_evaluation(cfg, run_dir, {"kind": "a3c", "path": str(final_path)}, final_path)
     where = f"level {result['env_kwargs']['level']} of " if "level" in result["env_kwargs"] else ""
     print(f"{cfg.name} seed {cfg.seed}: {agent.num_episodes} episodes, {agent.num_timesteps} steps in {seconds:.0f} s "
           f"this session; final eval on {where}the training env over {result['episodes']} episodes: success "
           f"{result['success_rate']:.2f} (milestones on the evaluation level: evaluations.json) -> {run_dir}")
-    return result
-
-
-def _final_eval(cfg: DictConfig, run_dir: Path, model_path: Path) -> dict:
-    n = int(cfg.callbacks.final_eval_episodes)
-    base = int(cfg.callbacks.eval_seed) + 100_000
-    env_kwargs = OmegaConf.to_container(cfg.env.kwargs, resolve=True)
-    spec = {"kind": "a3c", "path": str(model_path)}
-    records = evaluate_cells(cfg.env.id, [("train_env", env_kwargs, list(range(base, base + n)))], spec, workers=0,
-                             progress=False)
-    result = {"experiment": cfg.name, "seed": int(cfg.seed), "env_id": cfg.env.id, "env_kwargs": env_kwargs,
-              "agent": cfg.agent.name, "model": str(model_path), **cell_metrics(records["train_env"]),
-              "raw": records["train_env"]}
-    (run_dir / "eval.json").write_text(json.dumps(result, indent=2) + "\n")
     return result

@@ -1,0 +1,90 @@
+"""Links of the README and the docs pages: every relative link and image names a file of the repository.
+
+Fast (no mkdocs build): the Markdown is scanned, not rendered. Generated files under
+``results/`` count when they exist. The docs site itself (``make docs``, ``make docs-check``)
+is checked by mkdocs ``--strict`` and by ``docs/check_site.py`` in headless Chromium.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from urllib.parse import unquote
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+PAGES = [ROOT / "README.md", *sorted(DOCS.rglob("*.md"))]
+
+_FENCE = re.compile(r"^\s*(```|~~~)")
+_INLINE_CODE = re.compile(r"(`+)(?:(?!\1).)+?\1")
+_MD_LINK = re.compile(r"!?\[(?:[^\[\]]|\[[^\]]*\])*\]\(\s*<?([^)\s>]+)>?(?:\s+\"[^\"]*\")?\s*\)")
+_REF_DEF = re.compile(r"^\s{0,3}\[[^\]]+\]:\s*<?(\S+?)>?(?:\s+\"[^\"]*\")?\s*$")
+_HTML_REF = re.compile(r"""\b(?:src|href)=["']([^"']+)["']""")
+_EXTERNAL = re.compile(r"^(?:[a-z][a-z0-9+.-]*:|//)", re.IGNORECASE)  # http:, https:, mailto:, data:, ...
+_FORBIDDEN = re.compile(r"(?:^|/)spec/|(?:^|/)shared(?:/|$)")
+
+
+def links(path: Path) -> list[tuple[int, str]]:
+    """(line number, target) of every Markdown / HTML link and image outside code."""
+    found, fenced = [], False
+    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+        if _FENCE.match(line):
+            fenced = not fenced
+            continue
+        if fenced:
+            continue
+        line = _INLINE_CODE.sub("", line)
+        for pattern in (_MD_LINK, _REF_DEF, _HTML_REF):
+            found.extend((number, m.group(1)) for m in pattern.finditer(line))
+    return found
+
+
+def _rel(path: Path) -> str:
+    return path.relative_to(ROOT).as_posix()
+
+
+def test_pages_exist():
+    names = {_rel(p) for p in PAGES}
+    for page in ("docs/index.md", "docs/leaderboard.md", "docs/papers/nav_risk.md", "docs/papers/quad_gru_a3c.md",
+                 "docs/papers/attitude.md", "docs/papers/roadmap.md", "docs/envs/dynamic_obstacle_nav.md",
+                 "docs/envs/quad_depth_avoid.md", "docs/envs/gravity_from_image.md"):
+        assert page in names, f"{page} is missing"
+
+
+@pytest.mark.parametrize("page", PAGES, ids=_rel)
+def test_relative_links_resolve_inside_the_repository(page: Path):
+    broken = []
+    for number, target in links(page):
+        if _EXTERNAL.match(target) or target.startswith("#"):
+            continue
+        path_part = unquote(target.split("#", 1)[0].split("?", 1)[0])
+        if not path_part:
+            continue
+        resolved = (ROOT / path_part.lstrip("/")) if path_part.startswith("/") else (page.parent / path_part)
+        resolved = resolved.resolve()
+        if not resolved.is_relative_to(ROOT):
+            broken.append(f"{_rel(page)}:{number}: link {target!r} points outside the repository")
+        elif not resolved.exists():
+            broken.append(f"{_rel(page)}:{number}: link {target!r} names {_rel(resolved)}, which does not exist")
+    assert not broken, "\n".join(broken)
+
+
+@pytest.mark.parametrize("page", PAGES, ids=_rel)
+def test_no_links_to_specs_or_shared(page: Path):
+    bad = [f"{_rel(page)}:{number}: link {target!r} points at the specs or ../shared, outside the repository"
+           for number, target in links(page) if _FORBIDDEN.search(target) and not _EXTERNAL.match(target)]
+    assert not bad, "\n".join(bad)
+
+
+def test_link_scanner_sees_links_images_and_skips_code(tmp_path: Path):
+    page = tmp_path / "page.md"
+    page.write_text("a [x](one.md) and ![y](img/two.png \"t\")\n"
+                    "`[not](code.md)` <img src=\"three.gif\">\n"
+                    "```\n[fenced](four.md)\n```\n"
+                    "[ref]: five.md\n", encoding="utf-8")
+    assert [t for _, t in links(page)] == ["one.md", "img/two.png", "three.gif", "five.md"]
+    assert _FORBIDDEN.search("../../shared/spec/nav_risk.md")
+    assert _FORBIDDEN.search("spec/attitude.md")
+    assert not _FORBIDDEN.search("papers/attitude.md")
