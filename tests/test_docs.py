@@ -88,3 +88,33 @@ def test_link_scanner_sees_links_images_and_skips_code(tmp_path: Path):
     assert _FORBIDDEN.search("../../shared/spec/nav_risk.md")
     assert _FORBIDDEN.search("spec/attitude.md")
     assert not _FORBIDDEN.search("papers/attitude.md")
+
+
+ENV_PAGES = {"DynamicObstacleNav-v0": "dynamic_obstacle_nav", "QuadDepthAvoid-v0": "quad_depth_avoid",
+             "GravityFromImage-v0": "gravity_from_image"}
+
+
+@pytest.mark.parametrize("env_id", sorted(ENV_PAGES))
+def test_env_page_shows_a_config_table_with_every_key(env_id):
+    """The page's config table is generated from describe() of the config the env really uses."""
+    import dataclasses
+    import importlib.util
+
+    import gymnasium as gym
+
+    import navzoo  # noqa: F401
+
+    env = gym.make(env_id)
+    try:
+        config_cls = type(env.unwrapped.config)
+    finally:
+        env.close()
+    page = (DOCS / "envs" / f"{ENV_PAGES[env_id]}.md").read_text()
+    marker = re.search(r"<!-- config: ([\w.]+):(\w+) -->", page)
+    assert marker and marker.group(2) == config_cls.__name__, f"{env_id}'s page has no config table of {config_cls}"
+    spec = importlib.util.spec_from_file_location("navzoo_docs_hooks", DOCS / "hooks.py")
+    hooks = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(hooks)
+    table = hooks._config([f"{marker.group(1)}:{marker.group(2)}"])
+    missing = [f.name for f in dataclasses.fields(config_cls) if f"`{f.name}`" not in table]
+    assert not missing, f"{env_id}'s config table lacks {missing}"

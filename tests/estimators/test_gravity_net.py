@@ -27,7 +27,7 @@ from navzoo.estimators.attitude.gravity_net import (
     rejection_score_cov,
     save_checkpoint,
 )
-from tests.test_gravity_augment import render_horizon
+from tests.estimators.test_gravity_augment import render_horizon
 
 
 @pytest.fixture(autouse=True)

@@ -21,7 +21,7 @@ from navzoo.wrappers import (
     apply_wrappers,
 )
 
-from .conftest import random_actions
+from ..conftest import random_actions
 
 ID = "DynamicObstacleNav-v0"
 SPECS = [{"_target_": "navzoo.wrappers.CollisionProbability", "k": 3, "risk_penalty": 1.0},

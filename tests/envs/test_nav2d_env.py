@@ -12,7 +12,7 @@ from navzoo.core.config import describe
 from navzoo.envs.nav2d import DynamicObstacleNavEnv, NavConfig
 from navzoo.envs.nav2d.reward import reward_terms
 
-from .conftest import random_actions
+from ..conftest import random_actions
 
 ID = "DynamicObstacleNav-v0"
 
@@ -176,11 +176,3 @@ def test_ten_thousand_random_steps_without_nan():
             episodes += 1
             obs, _ = env.reset()
     assert episodes > 5
-
-
-def test_readme_documents_every_config_key():
-    from pathlib import Path
-
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
-    missing = [f.name for f in dataclasses.fields(NavConfig) if f"`{f.name}`" not in readme]
-    assert not missing, f"README config table lacks {missing}"

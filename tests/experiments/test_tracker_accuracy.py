@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from .zoo_helpers import load_script
+from ..zoo_helpers import load_script
 
 
 def test_tracker_finds_the_obstacles_it_sees(tmp_path):

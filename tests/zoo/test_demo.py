@@ -12,7 +12,7 @@ from navzoo.envs.video import save_gif
 from navzoo.zoo import cli
 from navzoo.zoo.demo import run_demo, run_training_demo
 
-from .zoo_helpers import tiny
+from ..zoo_helpers import tiny
 
 
 def test_demo_counts_episodes_and_writes_gif(tmp_path):

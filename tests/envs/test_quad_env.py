@@ -555,16 +555,6 @@ def test_sb3_ppo_multi_input_runs():
     assert env.action_space.contains(action)
 
 
-def test_readme_documents_every_config_key():
-    import dataclasses
-    from pathlib import Path
-
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
-    section = readme[readme.index("## QuadDepthAvoid-v0"):]
-    missing = [f.name for f in dataclasses.fields(QuadConfig) if f"`{f.name}`" not in section]
-    assert not missing, f"README quad config table lacks {missing}"
-
-
 def test_depth_frames_stack_the_last_images_oldest_first():
     import pickle
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import math
 
-from .zoo_helpers import load_script
+from ..zoo_helpers import load_script
 
 
 def _script():

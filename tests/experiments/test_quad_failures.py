@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from .zoo_helpers import load_script
+from ..zoo_helpers import load_script
 
 CHECKPOINT = "checkpoints/quad/gru_a3c_cl"
 

@@ -7,7 +7,7 @@ import re
 
 import pytest
 
-from .zoo_helpers import navzoo, tiny
+from ..zoo_helpers import navzoo, tiny
 
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="ray not installed (navzoo[ray])")
 

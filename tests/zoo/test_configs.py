@@ -11,7 +11,7 @@ from navzoo.agents.sb3 import algorithm_class, build_model
 from navzoo.agents.sb3_vec import make_sb3_vec_env
 from navzoo.zoo.evaluate import evaluate, spec_from_run
 
-from .zoo_helpers import navzoo, tiny
+from ..zoo_helpers import navzoo, tiny
 
 AGENTS = ["td3", "sac", "ppo", "a2c", "recurrent_ppo"]
 

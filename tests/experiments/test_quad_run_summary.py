@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from torch.utils.tensorboard import SummaryWriter
 
-from .zoo_helpers import load_script
+from ..zoo_helpers import load_script
 
 
 def _log(tb_dir, rows):

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from .zoo_helpers import load_script
+from ..zoo_helpers import load_script
 
 
 def record(outcome, min_depth, path_length=0.0, time=1.0):

@@ -9,7 +9,7 @@ import pytest
 from navzoo.core.raycast import HAVE_NUMBA
 from navzoo.envs.nav2d.relations import relations, relations_numpy
 
-from .conftest import random_actions
+from ..conftest import random_actions
 
 pytestmark = pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
 

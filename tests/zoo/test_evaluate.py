@@ -10,7 +10,7 @@ from navzoo.zoo.episodes import cell_metrics
 from navzoo.zoo.evaluate import evaluate, spec_from_run
 from navzoo.zoo.suites import EVAL_SEED_BASE, NAV_TEST_WORLD, get_suite
 
-from .zoo_helpers import navzoo, tiny
+from ..zoo_helpers import navzoo, tiny
 
 
 def test_nav_paper_suite_matches_the_paper():
@@ -132,7 +132,7 @@ def test_space_mismatch_names_the_space(trained_run, tmp_path):
 def test_shipped_checkpoints_evaluate(name, tmp_path):
     from navzoo.zoo.results import canonical_name
 
-    from .zoo_helpers import ROOT
+    from ..zoo_helpers import ROOT
 
     run = ROOT / "checkpoints" / "nav_risk" / name
     assert (run / "final_model.zip").stat().st_size < 5 * 2**20

@@ -34,8 +34,8 @@ from navzoo.agents.a3c.worker import (
 from navzoo.callbacks.curriculum import CurriculumCallback, LevelCurriculum
 from navzoo.zoo.trainers.a3c import build_a3c_agent
 
+from ..zoo_helpers import navzoo
 from .a3c_helpers import CountingEnv, RecordingOptimizer, TargetActionEnv, counting_env, failing_env
-from .zoo_helpers import navzoo
 
 HP = {"n_steps": 5, "gamma": 0.9, "entropy_coef": 0.01, "value_coef": 0.5, "max_grad_norm": 1e9, "seed": 0}
 
@@ -492,7 +492,7 @@ def test_a_failing_worker_stops_the_run_with_its_traceback():
 def start_training(log_dir, n_workers: int) -> subprocess.Popen:
     """A long CountingEnv training in a subprocess, returned once its first checkpoint exists."""
     code = ("import functools, sys; sys.path.insert(0, '.');"
-            "from navzoo.agents.a3c import GRUA3C; from tests.a3c_helpers import counting_env;"
+            "from navzoo.agents.a3c import GRUA3C; from tests.agents.a3c_helpers import counting_env;"
             f"GRUA3C(functools.partial(counting_env), n_workers={n_workers}, hidden_size=8, checkpoint_every=1).learn("
             f"total_episodes=10**7, log_dir={str(log_dir)!r}, progress_bar=False)")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -896,7 +896,7 @@ def test_sigterm_stops_the_workers_too(tmp_path):
 @pytest.mark.slow
 def test_gru_a3c_learns_pendulum(tmp_path):
     """experiments/quad/a3c_pendulum.py defaults: 1,000 episodes, 2 workers (~1.5 min idle) reach a return of -400."""
-    from .zoo_helpers import load_script
+    from ..zoo_helpers import load_script
 
     bench = load_script("experiments/quad/a3c_pendulum.py")
     result = bench.main(["--out", str(tmp_path / "p.json")])
@@ -924,7 +924,7 @@ def test_sb3_milestone_evaluation_normalises_observations_like_training(tmp_path
 @pytest.mark.parametrize("name", ["gru_a3c_cl", "gru_a3c_cl_mpred", "gru_a3c_cl_no_movers"])
 def test_shipped_quad_checkpoints_load_and_act_on_their_env(name):
     """The pretrained GRU-A3C + CL models stay under 5 MB and act on the env they name."""
-    from .zoo_helpers import ROOT
+    from ..zoo_helpers import ROOT
 
     path = ROOT / "checkpoints" / "quad" / name / "final_model.pt"
     assert path.stat().st_size < 5 * 2**20

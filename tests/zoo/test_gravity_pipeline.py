@@ -18,7 +18,7 @@ from navzoo.wrappers import AttitudeEstimate
 from navzoo.zoo.leaderboard import write_leaderboard
 from navzoo.zoo.trainers.supervised import attitude_mae, residual_variance
 
-from .zoo_helpers import load_script, navzoo
+from ..zoo_helpers import load_script, navzoo
 
 TINY = ["agent.data.sizes.train=48", "agent.data.sizes.val=24", "agent.data.sizes.test=24", "agent.epochs=2",
         "agent.batch_size=16", "env.kwargs.image_size=32", "callbacks.progress_bar=false"]
@@ -210,7 +210,7 @@ def test_throughput_script_reports_every_figure(tmp_path):
 
 @pytest.mark.parametrize("experiment, head", [("gravity_mle", "mle"), ("gravity_regression", "regression")])
 def test_shipped_checkpoints_load_with_their_calibration(experiment, head):
-    from .zoo_helpers import ROOT
+    from ..zoo_helpers import ROOT
 
     path = ROOT / "checkpoints" / "attitude" / experiment / "final_model.pt"
     assert path.stat().st_size < 5 * 2**20

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from .zoo_helpers import ROOT, navzoo, tiny
+from ..zoo_helpers import ROOT, navzoo, tiny
 
 
 def test_joblib_sweep_runs_each_seed(tmp_path):

@@ -12,8 +12,8 @@ import torch
 
 from navzoo.agents.a3c.agent import GRUA3C, snapshot_path
 
-from .a3c_helpers import TargetActionEnv
-from .zoo_helpers import load_script
+from ..agents.a3c_helpers import TargetActionEnv
+from ..zoo_helpers import load_script
 
 SEEDS: list[int] = []  # reset seeds seen by SeedRecordingEnv
 
@@ -131,7 +131,7 @@ def test_fly_uses_the_given_env_factory(tmp_path):
 def test_two_workers_give_the_same_candidates_as_one(tmp_path):
     script = _script()
     run = _fake_run(tmp_path, {2500: 0.2, 3000: 0.9})
-    env = functools.partial(TargetActionEnv)  # spawned workers import it from tests.a3c_helpers
+    env = functools.partial(TargetActionEnv)  # spawned workers import it from tests.agents.a3c_helpers
     one = script.select_run(run, 2500, 5000, validation=2, level=4, progress=False, env=env)
     two = script.select_run(run, 2500, 5000, validation=2, level=4, progress=False, env=env, workers=2)
     assert one["candidates"] == two["candidates"] and one["pick"] == two["pick"]

@@ -13,7 +13,7 @@ import zipfile
 import pytest
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from .zoo_helpers import ROOT, navzoo, tiny
+from ..zoo_helpers import ROOT, navzoo, tiny
 
 
 def steps_in(model_zip) -> int:

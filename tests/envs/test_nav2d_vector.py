@@ -9,7 +9,7 @@ from gymnasium.vector import AutoresetMode
 
 from navzoo.envs.nav2d import DynamicObstacleNavVectorEnv
 
-from .conftest import random_actions
+from ..conftest import random_actions
 
 ID = "DynamicObstacleNav-v0"
 WORLD = dict(obstacle_motion="social_force", num_static_boxes=2, num_poles=3, max_steps=120)

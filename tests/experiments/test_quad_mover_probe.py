@@ -8,7 +8,7 @@ import pytest
 import navzoo.envs  # noqa: F401  (registers the ids)
 from navzoo.agents.a3c.agent import GRUA3C
 
-from .zoo_helpers import load_script
+from ..zoo_helpers import load_script
 
 ENV_KWARGS = {"level": 4, "info_movers": 3, "max_steps": 30}
 

@@ -8,8 +8,8 @@ import torch
 
 from navzoo.agents.a3c.model import ActorCritic
 
-from .a3c_helpers import MovingBarColumnsEnv
-from .zoo_helpers import load_script
+from ..agents.a3c_helpers import MovingBarColumnsEnv
+from ..zoo_helpers import load_script
 
 HP = {"n_steps": 8, "gamma": 0.99, "entropy_coef": 0.01, "value_coef": 0.5, "max_grad_norm": 40.0}
 
