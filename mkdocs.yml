@@ -68,7 +68,7 @@ nav:
   - Home: index.md
   - Environments:
       - DynamicObstacleNav-v0: envs/dynamic_obstacle_nav.md
-      - QuadDepthAvoid-v0: envs/quad_depth_avoid.md
+      - QuadDepthAvoid-v1: envs/quad_depth_avoid.md
       - GravityFromImage-v0: envs/gravity_from_image.md
   - Agents:
       - SB3 (TD3, SAC, PPO, ...): agents/sb3.md

@@ -60,7 +60,7 @@ def _nav_frames(n: int) -> list[np.ndarray]:
 def _quad_frames(n: int) -> list[np.ndarray]:
     from navzoo.agents.classical import DepthReactiveController
 
-    env = gym.make("QuadDepthAvoid-v0", level=2, render_mode="rgb_array", render_width=256, render_height=192)
+    env = gym.make("QuadDepthAvoid-v1", level=2, render_mode="rgb_array", render_width=256, render_height=192)
     agent = DepthReactiveController.from_env(env)
     obs, _ = env.reset(seed=1)
     frames = [env.render()]
@@ -90,7 +90,7 @@ def _gravity_frames(n: int) -> list[np.ndarray]:
 #: id -> (frame maker, number of frames, frames per second)
 CLIPS = {
     "DynamicObstacleNav-v0": (_nav_frames, 60, 10.0),
-    "QuadDepthAvoid-v0": (_quad_frames, 40, 10.0),
+    "QuadDepthAvoid-v1": (_quad_frames, 40, 10.0),
     "GravityFromImage-v0": (_gravity_frames, 12, 2.0),
 }
 

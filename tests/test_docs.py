@@ -90,7 +90,7 @@ def test_link_scanner_sees_links_images_and_skips_code(tmp_path: Path):
     assert not _FORBIDDEN.search("papers/attitude.md")
 
 
-ENV_PAGES = {"DynamicObstacleNav-v0": "dynamic_obstacle_nav", "QuadDepthAvoid-v0": "quad_depth_avoid",
+ENV_PAGES = {"DynamicObstacleNav-v0": "dynamic_obstacle_nav", "QuadDepthAvoid-v1": "quad_depth_avoid",
              "GravityFromImage-v0": "gravity_from_image"}
 
 

@@ -55,7 +55,7 @@ def batch_size(obs) -> int:
 
 
 def test_registered_ids_cover_design():
-    assert {"DynamicObstacleNav-v0", "QuadDepthAvoid-v0", "GravityFromImage-v0"} <= set(NAVZOO_IDS)
+    assert {"DynamicObstacleNav-v0", "QuadDepthAvoid-v1", "GravityFromImage-v0"} <= set(NAVZOO_IDS)
 
 
 def test_register_is_idempotent():
@@ -82,9 +82,10 @@ def test_gymnasium_check_env_without_warnings(env_id):
 
 
 def test_sb3_check_env_without_warnings(env_id):
+    env = gym.make(env_id)  # outside the filter: Gymnasium warns at make that a superseded version is out of date
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        sb3_check_env(gym.make(env_id), warn=True)
+        sb3_check_env(env, warn=True)
 
 
 def test_same_seed_same_trajectory(env_id):

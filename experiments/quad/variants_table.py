@@ -22,7 +22,7 @@ OUT = Path(__file__).resolve().parent / "results" / "variants.md"
 def build(results_dir: Path = Path("results")) -> str:
     groups = quad.load_runs_of(results_dir)
     levels = {n: r for n, r in load_results(results_dir).get("quad_levels", {}).items() if is_research_variant(n)}
-    lines = ["# QuadDepthAvoid-v0: every experiment", "",
+    lines = ["# QuadDepthAvoid: every experiment", "",
              "Built by `python experiments/quad/variants_table.py` from `results/`. Level 4 has the env's three "
              "movers except in the rows marked \"(no movers)\".", "", "## quad_top_level (pooled, Wilson)", "",
              quad.milestone_table(groups, sorted(groups)), ""]

@@ -1,6 +1,6 @@
 """Episode-budget training for SB3 agents with evaluations at episode milestones.
 
-The quad results table (``spec/quad_gru_a3c.md``, Table 2) reports the success rate on
+The quad results table (``docs/papers/quad_gru_a3c.md``, Table 2) reports the success rate on
 the top level after 1000, 2000, ... training episodes, so SB3 baselines must be stopped
 and evaluated by episode count, as the GRU-A3C trainer is. ``MilestoneEvalCallback``
 counts finished training episodes over all envs; when the count passes a milestone it

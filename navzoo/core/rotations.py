@@ -5,7 +5,7 @@ z up). Attitude is ZYX Euler (yaw psi, pitch theta, roll phi): ``R = Rz(psi) Ry(
 Rx(phi)`` maps body vectors to world vectors. A positive roll lowers the right side
 (+y rotates toward +z), a positive pitch lowers the nose (+z rotates toward +x).
 
-The gravity label is the **down** unit vector in the body frame (spec/attitude.md,
+The gravity label is the **down** unit vector in the body frame (docs/papers/attitude.md,
 "Frames and labels"): ``g_b = R^T (0, 0, -1) = (sin p, -sin r cos p, -cos r cos p)``,
 which is also the EKF's measurement model h(x). Level gives (0, 0, -1); rolling by +r
 gives (0, -sin r, -cos r); pitching by +p gives (sin p, 0, -cos p). Inverse:
@@ -106,7 +106,7 @@ def attitude_error_deg(est_roll, est_pitch, true_roll, true_pitch):
 def euler_rate_matrix(roll, pitch):
     """Matrix E with (roll_dot, pitch_dot) = E @ body rates w, shape (..., 2, 3).
 
-    E = [[1, sin r tan p, cos r tan p], [0, cos r, -sin r]] (spec/attitude.md, "EKF").
+    E = [[1, sin r tan p, cos r tan p], [0, cos r, -sin r]] (docs/papers/attitude.md, "EKF").
     """
     r, p = np.asarray(roll, dtype=float), np.asarray(pitch, dtype=float)
     sr, cr, tp = np.sin(r), np.cos(r), np.tan(p)

@@ -1,4 +1,4 @@
-"""``Passability``: the path-selection module as a wrapper (spec/nav_risk.md).
+"""``Passability``: the path-selection module as a wrapper (docs/papers/nav_risk.md).
 
 Appends the S sector passabilities (``estimators.risk.SectorPassability``: the fraction of
 each sector's swept corridor not occupied by the perceived obstacles' swept discs or by

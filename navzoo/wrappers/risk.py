@@ -1,4 +1,4 @@
-"""``CollisionProbability``: the risk-perception module as a wrapper (spec/nav_risk.md).
+"""``CollisionProbability``: the risk-perception module as a wrapper (docs/papers/nav_risk.md).
 
 Appends to the flat observation the K obstacles with the highest collision probability,
 sorted by CP descending and zero-padded, each as (rel_x, rel_y, rel_vx, rel_vy, CP) in

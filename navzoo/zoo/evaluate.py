@@ -96,7 +96,7 @@ def evaluate(suite_name: str, spec: dict, experiment: str, seed: int = 0, env_kw
         "agent": {k: v for k, v in spec.items()}, "config_hash": config_hash(suite, env_kwargs, spec),
         "env_kwargs": env_kwargs, "cell_env_kwargs": {name: kwargs for name, kwargs, _ in cells},
         "episodes_per_cell": len(cells[0][2]),
-        "created": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
+        "created": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         "cells": {name: {**cell_metrics(recs), "raw": recs} for name, recs in records.items()},
     }
     path = result_path(out_dir, suite.name, experiment, seed)

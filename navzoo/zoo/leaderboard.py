@@ -66,8 +66,8 @@ def _performance(results_dir: Path) -> Path | None:
         return None
     out = results_dir / "performance.md"
     parts = ["# Throughput", "",
-             "Built by `navzoo leaderboard` from `results/performance/*.md` (each written by its "
-             "`benchmarks/` script, which names the command and the host's load).", ""]
+             "Built by `navzoo leaderboard` from `results/performance/*.md` (written by "
+             "`python benchmarks/throughput.py`, which names its command and the host's load).", ""]
     for table in tables:
         parts += [table.read_text().strip(), ""]
     out.write_text("\n".join(parts))

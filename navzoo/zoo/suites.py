@@ -15,7 +15,7 @@ policy needs to read its observation), so a cell pins every world key a training
 randomise: the nav cells fix ``obstacle_speed_jitter`` to 0 and ``obstacle_motion`` to
 ``linear``, so that an agent trained on jittered speeds meets the same test worlds as DWA.
 
-``quad_levels``: QuadDepthAvoid-v0 at each curriculum level 1-4 (cells ``level_<k>``),
+``quad_levels``: QuadDepthAvoid-v1 at each curriculum level 1-4 (cells ``level_<k>``),
 100 episodes each, with the env's movers at level 4 (``movers=True`` pinned, so a policy
 trained without them still meets them); ``quad_levels_small`` has 10.
 ``quad_levels_static`` is the same levels and seeds with ``movers=False``: level 4 without
@@ -81,9 +81,9 @@ def _quad_cells(movers: bool = True) -> tuple:
 SUITES = {
     "nav_paper": Suite("nav_paper", "DynamicObstacleNav-v0", _nav_cells(), episodes=100),
     "nav_paper_small": Suite("nav_paper_small", "DynamicObstacleNav-v0", _nav_cells(), episodes=10),
-    "quad_levels": Suite("quad_levels", "QuadDepthAvoid-v0", _quad_cells(), episodes=100),
-    "quad_levels_small": Suite("quad_levels_small", "QuadDepthAvoid-v0", _quad_cells(), episodes=10),
-    "quad_levels_static": Suite("quad_levels_static", "QuadDepthAvoid-v0", _quad_cells(movers=False), episodes=100),
+    "quad_levels": Suite("quad_levels", "QuadDepthAvoid-v1", _quad_cells(), episodes=100),
+    "quad_levels_small": Suite("quad_levels_small", "QuadDepthAvoid-v1", _quad_cells(), episodes=10),
+    "quad_levels_static": Suite("quad_levels_static", "QuadDepthAvoid-v1", _quad_cells(movers=False), episodes=100),
 }
 
 

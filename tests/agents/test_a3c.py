@@ -184,7 +184,7 @@ def test_local_gradients_do_not_accumulate():
 
 def test_model_fits_box_image_and_dict_spaces():
     act = spaces.Box(-1, 1, (2,), np.float32)
-    quad = gym.make("QuadDepthAvoid-v0").observation_space
+    quad = gym.make("QuadDepthAvoid-v1").observation_space
     for space in (spaces.Box(-1, 1, (5,), np.float32), spaces.Box(0, 255, (1, 84, 84), np.uint8), quad):
         model = ActorCritic(space, act)
         obs = space.sample()
@@ -258,8 +258,8 @@ def test_layer_norm_bounds_each_branch_and_round_trips(tmp_path):
     torch.testing.assert_close(pre.std(1, unbiased=False), torch.ones(4), atol=1e-3, rtol=0)
     with torch.no_grad():
         assert plain.conv(image).norm() > 50 * plain_before.norm()  # without the norm it does grow
-    agent = GRUA3C("QuadDepthAvoid-v0", hidden_size=16, layer_norm=True, seed=1)
-    obs, _ = gym.make("QuadDepthAvoid-v0").reset(seed=0)
+    agent = GRUA3C("QuadDepthAvoid-v1", hidden_size=16, layer_norm=True, seed=1)
+    obs, _ = gym.make("QuadDepthAvoid-v1").reset(seed=0)
     agent.save(tmp_path / "m.pt")
     other = GRUA3C.load(tmp_path / "m.pt")
     assert other.model.layer_norm and other.model_kwargs["layer_norm"]
@@ -289,8 +289,8 @@ def test_a3c_encoder_keeps_the_nine_by_nine_grid_and_round_trips(tmp_path):
     assert [type(m).__name__ for m in plain.conv][-2:] == ["Linear", "ReLU"]
     with pytest.raises(ValueError, match="encoder='vgg'"):
         ActorCritic(space, act, encoder="vgg")
-    agent = GRUA3C("QuadDepthAvoid-v0", hidden_size=16, layer_norm=True, encoder="a3c", seed=1)
-    obs, _ = gym.make("QuadDepthAvoid-v0").reset(seed=0)
+    agent = GRUA3C("QuadDepthAvoid-v1", hidden_size=16, layer_norm=True, encoder="a3c", seed=1)
+    obs, _ = gym.make("QuadDepthAvoid-v1").reset(seed=0)
     agent.save(tmp_path / "m.pt")
     other = GRUA3C.load(tmp_path / "m.pt")
     assert other.model.encoder == "a3c" and other.model_kwargs["encoder"] == "a3c"
@@ -425,8 +425,8 @@ def test_actions_are_scaled_to_the_box():
 
 
 def test_save_load_round_trip_gives_identical_actions(tmp_path):
-    agent = GRUA3C("QuadDepthAvoid-v0", hidden_size=32, seed=3)
-    env = gym.make("QuadDepthAvoid-v0")
+    agent = GRUA3C("QuadDepthAvoid-v1", hidden_size=32, seed=3)
+    env = gym.make("QuadDepthAvoid-v1")
     obs, _ = env.reset(seed=0)
     a, h = agent.predict(obs)
     a2, _ = agent.predict(obs, state=h)

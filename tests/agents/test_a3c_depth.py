@@ -35,7 +35,7 @@ def test_depth_target_min_pools_the_newest_image():
 
 
 def test_depth_head_shapes_and_bad_values():
-    quad = gym.make("QuadDepthAvoid-v0").observation_space
+    quad = gym.make("QuadDepthAvoid-v1").observation_space
     model = ActorCritic(quad, ACT, hidden_size=32, depth_prediction=4)
     image, vector = to_tensor(model.layout, quad.sample(), batched=False)
     a, b, value, h, features = model.forward_features(image, vector, model.initial_state())

@@ -38,11 +38,11 @@ def test_body_column_fractions_by_hand():
 
 def test_info_mover_columns_must_divide_the_image():
     with pytest.raises(ValueError, match="info_mover_columns=5"):
-        gym.make("QuadDepthAvoid-v0", info_mover_columns=5)
+        gym.make("QuadDepthAvoid-v1", info_mover_columns=5)
 
 
 def test_quad_mover_columns_see_a_mover_ahead_and_not_a_tree():
-    env = gym.make("QuadDepthAvoid-v0", info_mover_columns=6)
+    env = gym.make("QuadDepthAvoid-v1", info_mover_columns=6)
     # a mover standing still 4 m ahead on the axis, a tree of the same size 2 m to its left
     course = Course(level=1, goal=np.array([200.0, 0.0]), width=200.0, start_yaw=0.0,
                     trees=np.array([[4.0, 2.0, 0.3]]), movers=np.array([[4.0, 0.0, 0.3, 0.0, 0.0]]))
@@ -54,7 +54,7 @@ def test_quad_mover_columns_see_a_mover_ahead_and_not_a_tree():
     # symmetric about the axis up to rasterisation (pixels 39-45: 3 in strip 6, 4 in strip 7)
     assert columns[7] / columns[6] == pytest.approx(4 / 3, rel=0.05)
     assert np.count_nonzero(columns) == 2  # the tree (about 27 deg left, pixels 16-23) is not counted
-    plain = gym.make("QuadDepthAvoid-v0")
+    plain = gym.make("QuadDepthAvoid-v1")
     plain_obs, plain_info = plain.reset(seed=0, options={"course": course})
     assert "mover_columns" not in plain_info
     for key in obs:  # a training signal only: the observation is unchanged
@@ -63,10 +63,10 @@ def test_quad_mover_columns_see_a_mover_ahead_and_not_a_tree():
 
 
 def test_quad_mover_columns_are_zero_without_movers_and_follow_the_course():
-    env = gym.make("QuadDepthAvoid-v0", level=1, info_mover_columns=12)
+    env = gym.make("QuadDepthAvoid-v1", level=1, info_mover_columns=12)
     _, info = env.reset(seed=3)
     assert info["mover_columns"].shape == (7,) and not info["mover_columns"].any()
-    env = gym.make("QuadDepthAvoid-v0", level=4, info_mover_columns=6)
+    env = gym.make("QuadDepthAvoid-v1", level=4, info_mover_columns=6)
     _, info = env.reset(seed=2)  # a course with movers in view at the start
     seen = [info["mover_columns"]]
     for _ in range(10):
@@ -87,7 +87,7 @@ def test_mover_columns_loss_by_hand():
 
 
 def test_mover_columns_head_shapes_and_bad_values():
-    quad = gym.make("QuadDepthAvoid-v0").observation_space
+    quad = gym.make("QuadDepthAvoid-v1").observation_space
     model = ActorCritic(quad, ACT, hidden_size=32, mover_columns=6)
     image, vector = to_tensor(model.layout, quad.sample(), batched=False)
     a, b, value, h, features = model.forward_features(image, vector, model.initial_state())

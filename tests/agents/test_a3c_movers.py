@@ -35,7 +35,7 @@ def test_mover_loss_counts_only_movers_in_range():
 
 
 def test_mover_head_shapes_and_bad_values():
-    quad = gym.make("QuadDepthAvoid-v0").observation_space
+    quad = gym.make("QuadDepthAvoid-v1").observation_space
     model = ActorCritic(quad, ACT, hidden_size=32, mover_prediction=3)
     image, vector = to_tensor(model.layout, quad.sample(), batched=False)
     a, b, value, h, features = model.forward_features(image, vector, model.initial_state())
@@ -89,7 +89,7 @@ def test_mover_head_needs_the_envs_mover_info():
 
 
 def test_quad_info_movers_fit_the_head():
-    env = gym.make("QuadDepthAvoid-v0", level=4, info_movers=3)
+    env = gym.make("QuadDepthAvoid-v1", level=4, info_movers=3)
     model = ActorCritic(env.observation_space, env.action_space, hidden_size=16, mover_prediction=3)
     obs, _ = env.reset(seed=2)  # a course whose three movers start within range (x 3.7-8.9 m)
     image, vector = to_tensor(model.layout, obs, batched=False)

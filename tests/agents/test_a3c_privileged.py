@@ -34,7 +34,7 @@ class _NoStep(torch.optim.Optimizer):
 
 
 def test_privileged_head_starts_as_the_plain_critic_and_never_reaches_the_actor():
-    quad = gym.make("QuadDepthAvoid-v0").observation_space
+    quad = gym.make("QuadDepthAvoid-v1").observation_space
     torch.manual_seed(0)
     plain = ActorCritic(quad, ACT, hidden_size=32)
     torch.manual_seed(0)
@@ -61,7 +61,7 @@ def test_privileged_head_starts_as_the_plain_critic_and_never_reaches_the_actor(
 
 
 def test_privileged_critic_bad_values():
-    quad = gym.make("QuadDepthAvoid-v0").observation_space
+    quad = gym.make("QuadDepthAvoid-v1").observation_space
     for bad in (-1, 1.5):
         with pytest.raises(ValueError, match=f"privileged_critic={bad}"):
             ActorCritic(quad, ACT, privileged_critic=bad)

@@ -1,4 +1,4 @@
-"""The privileged course planner of QuadDepthAvoid-v0: plans on hand-made courses, pose, mover timing, flights."""
+"""The privileged course planner of QuadDepthAvoid-v1: plans on hand-made courses, pose, mover timing, flights."""
 
 from __future__ import annotations
 
@@ -65,7 +65,7 @@ def test_bad_arguments_name_the_value():
 
 
 def test_pose_from_the_observation_matches_the_vehicle():
-    env = gym.make("QuadDepthAvoid-v0", level=2)
+    env = gym.make("QuadDepthAvoid-v1", level=2)
     planner = CoursePlanner.from_env(env)
     obs, info = env.reset(seed=3)
     for _ in range(15):
@@ -81,7 +81,7 @@ def test_pose_from_the_observation_matches_the_vehicle():
 def test_distance_scale_matches_the_env():
     from navzoo.envs.quad import env as quad_env
 
-    env = gym.make("QuadDepthAvoid-v0", level=2)
+    env = gym.make("QuadDepthAvoid-v1", level=2)
     assert CoursePlanner.from_env(env).env.distance_scale == quad_env.DISTANCE_SCALE
     env.close()
 
@@ -104,7 +104,7 @@ def test_mover_timing_waits_for_a_crossing_mover():
 
 
 def test_flies_an_empty_corridor_to_the_goal():
-    env = gym.make("QuadDepthAvoid-v0", level=1)
+    env = gym.make("QuadDepthAvoid-v1", level=1)
     planner = make_policy({"kind": "course_planner"}, env)
     obs, _ = env.reset(seed=0, options={"course": corridor()})
     for _ in range(60):
@@ -119,7 +119,7 @@ def test_flies_an_empty_corridor_to_the_goal():
 
 def test_reaches_the_goal_around_a_wall():
     wall = np.array([[4.0, 4.5, 0.15, 0.5], [4.0, -1.0, 0.15, 3.0]])
-    env = gym.make("QuadDepthAvoid-v0", level=1)
+    env = gym.make("QuadDepthAvoid-v1", level=1)
     planner = CoursePlanner.from_env(env)
     obs, _ = env.reset(seed=0, options={"course": corridor(boxes=wall)})
     done = False

@@ -94,7 +94,7 @@ def test_needs_a_quad_state_layout():
 
 
 def test_flies_level_one_courses():
-    env = gym.make("QuadDepthAvoid-v0", level=1)
+    env = gym.make("QuadDepthAvoid-v1", level=1)
     ctrl = DepthReactiveController.from_env(env)
     successes = 0
     for seed in range(3):

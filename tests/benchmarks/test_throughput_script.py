@@ -1,11 +1,24 @@
-"""Smoke test of benchmarks/throughput.py: a --quick run writes a complete JSON file and table."""
+"""Smoke test of benchmarks/throughput.py: a --quick run writes complete JSON files and tables per section."""
 
 from __future__ import annotations
 
 import json
 import math
 
+import pytest
+
 from ..zoo_helpers import load_script
+
+SECTIONS = ("env", "estimators", "training")
+# each headline figure and the key of the row that must carry a peer (measured, or skipped with a reason)
+HEADLINES = {"env": ("nav_single", "nav_vector_8", "quad_single"), "training": ("td3_1",)}
+ROW_KEYS = {
+    "env": {"nav_single", "nav_vector_8", "quad_single", "quad_rss", "gravity_static", "gravity_static_rss",
+            "gravity_flight", "gravity_flight_rss"},
+    "estimators": {"tracker", "risk_laser", "risk_oracle", "risk_bare", "risk_vector64_oracle", "ekf", "ekf_gyro_acc",
+                   "ekf_integrator", "cnn_forward", "cnn_predict", "cnn_weights", "dgsphere"},
+    "training": {"td3_1", "a3c_1"},
+}
 
 
 def _script():
@@ -16,38 +29,73 @@ def is_positive_float(x) -> bool:
     return isinstance(x, float) and math.isfinite(x) and x > 0
 
 
-def test_quick_run_writes_results(tmp_path, capsys):
+def check_figure(entry: dict) -> None:
+    assert is_positive_float(entry["median"]), entry
+    assert entry["runs"] == len(entry["values"]) >= 1
+    assert all(is_positive_float(v) for v in entry["values"])
+    assert entry["min"] <= entry["median"] <= entry["max"]
+
+
+def test_quick_run_writes_every_section(tmp_path):
     bench = _script()
-    out = tmp_path / "t.json"
-    result = bench.main(["--quick", "--no-peer", "--out", str(out)])
+    argv = ["--quick", "--no-install", "--out-dir", str(tmp_path)]
+    results = bench.main(argv)
+    assert list(results) == list(SECTIONS)
 
-    assert out.is_file()
-    data = json.loads(out.read_text(encoding="utf-8"))
-    assert is_positive_float(data["single"]["median"])
-    assert len(data["single"]["steps_per_s"]) == 2
-    assert all(is_positive_float(x) for x in data["single"]["steps_per_s"])
+    for name in SECTIONS:
+        data = json.loads((tmp_path / f"{name}.json").read_text(encoding="utf-8"))
+        md = (tmp_path / f"{name}.md").read_text(encoding="utf-8")
+        assert data == json.loads(json.dumps(results[name]))
+        assert data["section"] == name and data["timestamp"] and data["settings"]["quick"] is True
+        assert data["command"].startswith("python benchmarks/throughput.py --quick")
+        assert data["load_average_start"] is None or len(data["load_average_start"]) == 3
+        for key in ("system", "python", "cpu_count", "versions"):
+            assert key in data["machine"]
+        # no machine paths in what the real run commits
+        for text in (md, json.dumps(data)):
+            assert str(tmp_path) not in text and "/work/" not in text and "executable" not in text
 
-    assert set(data["vector"]) == {"8"}
-    vec = data["vector"]["8"]
-    assert vec["num_envs"] == 8
-    assert is_positive_float(vec["median"])
-    assert all(is_positive_float(x) for x in vec["steps_per_s"])
+        rows = {r["key"]: r for r in data["rows"]}
+        assert set(rows) == ROW_KEYS[name]
+        for r in rows.values():
+            check_figure(r)
+            assert r["figure"] in md and r["figure"] in data["table"]
+            if r["target"] is not None:
+                assert isinstance(r["target"]["passed"], bool)
+                assert ("PASS" if r["target"]["passed"] else "FAIL") in md
+        for key in HEADLINES.get(name, ()):
+            peer = rows[key]["peer"]
+            assert peer is not None and peer["figure"] in md, key
+            if "skipped" in peer:  # a peer that cannot be had says why, and has no number
+                assert peer["skipped"] and peer["skipped"] in md and rows[key]["ratio"] is None
+            else:
+                check_figure(peer)
+                assert is_positive_float(rows[key]["ratio"])
+                assert rows[key]["ratio"] == pytest.approx(rows[key]["median"] / peer["median"])
+        assert md.startswith(f"## {data['title']}") and "| figure |" in md and "load average" in md
+        assert set(data["failed_targets"]) == {k for k, r in rows.items() if r["target"] and not r["target"]["passed"]}
 
-    assert data["peer"].get("skipped")
-    quad = data["quad"]
-    assert is_positive_float(quad["median"]) and quad["env_id"] == "QuadDepthAvoid-v0"
-    assert 0 < quad["peak_rss_mb"] < 2000 and data["thresholds"]["quad_rss"]["peak_rss_mb"] == quad["peak_rss_mb"]
-    assert data["ratio_single_over_peer"] is None
-    for key in ("platform", "python", "cpu_count", "numpy", "gymnasium"):
-        assert key in data["machine"]
-    assert data["argv"] == ["--quick", "--no-peer", "--out", str(out)]
-    assert data["timestamp"]
+    env_rows = {r["key"]: r for r in results["env"]["rows"]}
+    assert 0 < env_rows["quad_rss"]["median"] < 2000
+    assert env_rows["nav_vector_8"]["num_envs"] == 8
+    train = {r["key"]: r for r in results["training"]["rows"]}
+    assert "Pendulum-v1" in train["td3_1"]["peer"]["figure"]
 
-    printed = capsys.readouterr().out
-    for table in (printed, data["table"], result["table"]):
-        assert "navzoo single" in table
-        assert "navzoo vector B=8" in table
-        assert "quad single 84x84" in table
-        assert "median steps/s" in table
-    md = out.with_suffix(".md")
-    assert md.is_file() and "navzoo single" in md.read_text(encoding="utf-8")
+
+def test_only_and_settings(tmp_path):
+    bench = _script()
+    args, only, settings = bench.resolve_settings(["--only", "training,env", "--quick", "--set", "drones_steps=7",
+                                                   "--sizes", "4,16"])
+    assert only == ["env", "training"]  # canonical order
+    assert settings["drones_steps"] == 7 and settings["sizes"] == [4, 16] and settings["runs"] == 2
+    for bad in (["--only", "nope"], ["--set", "nope=1"], ["--sizes", "0"]):
+        with pytest.raises(SystemExit):
+            bench.resolve_settings(bad)
+    from importlib import import_module
+
+    c = import_module("sections.common")  # benchmarks/ is on sys.path once the script is loaded
+    assert c.display_argv(["--out-dir", str(tmp_path / "x"), f"--out-dir={tmp_path}"]) == [
+        "--out-dir", "DIR/x", f"--out-dir=DIR/{tmp_path.name}"]
+    r = c.row("t", "t", "ms/image", [2.0, 4.0], higher_is_better=False, target=("<=", 5.0),
+              peer=c.peer_figure("p", [6.0]))
+    assert r["ratio"] == 2.0 and r["target"]["passed"] is True

@@ -229,7 +229,7 @@ def test_the_docstring_has_gymnasium_sections():
         assert f"## {name}" in GravityFromImageEnv.__doc__
 
 
-@pytest.mark.parametrize("env_id", ["GravityFromImage-v0", "QuadDepthAvoid-v0", "DynamicObstacleNav-v0"])
+@pytest.mark.parametrize("env_id", ["GravityFromImage-v0", "QuadDepthAvoid-v1", "DynamicObstacleNav-v0"])
 def test_every_env_rejects_an_unknown_render_mode_by_name(env_id):
     cls = gym.spec(env_id).entry_point
     module, _, name = cls.partition(":")
@@ -242,7 +242,7 @@ def test_every_env_rejects_an_unknown_render_mode_by_name(env_id):
 
 @pytest.mark.parametrize("env_id, key, value", [
     ("GravityFromImage-v0", "lidar_vertical_fov", (10.0, -30.0)),
-    ("QuadDepthAvoid-v0", "speed_range", (0.2, 0.1)),
+    ("QuadDepthAvoid-v1", "speed_range", (0.2, 0.1)),
     ("DynamicObstacleNav-v0", "obstacle_radius", (0.5, 0.2)),
 ])
 def test_reversed_ranges_name_the_key(env_id, key, value):

@@ -1,4 +1,4 @@
-"""QuadDepthAvoid-v0: controller, depth camera, collisions, levels, reward, config, SB3."""
+"""QuadDepthAvoid-v1: controller, depth camera, collisions, levels, reward, config, SB3."""
 
 from __future__ import annotations
 
@@ -42,7 +42,7 @@ def speed_action(env, speed: float) -> float:
 
 
 def test_controller_tracks_a_speed_step_and_holds_altitude():
-    env = gym.make("QuadDepthAvoid-v0", max_steps=1000)
+    env = gym.make("QuadDepthAvoid-v1", max_steps=1000)
     env.reset(seed=0, options={"course": open_course()})
     a = np.array([speed_action(env, 2.0), 0.0])
     speeds, heights = [], []
@@ -61,7 +61,7 @@ def test_controller_tracks_a_speed_step_and_holds_altitude():
 
 
 def test_controller_tracks_yaw_rate_and_climb():
-    env = gym.make("QuadDepthAvoid-v0", climb_action=True, max_steps=1000)
+    env = gym.make("QuadDepthAvoid-v1", climb_action=True, max_steps=1000)
     env.reset(seed=0, options={"course": open_course()})
     yaws = []
     for _ in range(40):
@@ -79,12 +79,12 @@ def test_wall_at_known_distance_reads_that_distance():
     wall_x, half = 3.0, 0.15
     course = open_course(boxes=np.array([[wall_x, 0.0, half, 5.0]]))
     expected = wall_x - half - CAMERA_OFFSET
-    env = gym.make("QuadDepthAvoid-v0", depth_dtype="float32")
+    env = gym.make("QuadDepthAvoid-v1", depth_dtype="float32")
     obs, info = env.reset(seed=0, options={"course": course})
     centre = obs["depth"][0, 30:54, 30:54] * env.unwrapped.config.max_depth
     assert np.all(np.abs(centre - expected) <= 0.02), (centre.min(), centre.max(), expected)
     assert info["min_depth"] == pytest.approx(expected, abs=0.02)
-    env8 = gym.make("QuadDepthAvoid-v0")  # uint8 grey levels: one level is 10 m / 255 = 3.9 cm
+    env8 = gym.make("QuadDepthAvoid-v1")  # uint8 grey levels: one level is 10 m / 255 = 3.9 cm
     obs8, _ = env8.reset(seed=0, options={"course": course})
     assert np.all(np.abs(obs8["depth"][0, 30:54, 30:54] / 255.0 * 10.0 - expected) <= 0.02)
 
@@ -98,7 +98,7 @@ def test_zbuffer_conversion_is_the_near_far_formula():
 
 
 def test_flight_into_a_wall_ends_with_collision():
-    env = gym.make("QuadDepthAvoid-v0")
+    env = gym.make("QuadDepthAvoid-v1")
     env.reset(seed=0, options={"course": open_course(boxes=np.array([[4.0, 0.0, 0.15, 5.0]]))})
     for _ in range(60):
         _, reward, terminated, truncated, info = env.step(np.array([1.0, 0.0]))
@@ -116,7 +116,7 @@ def test_flight_into_a_wall_ends_with_collision():
     ({"movers": np.array([[4.0, 0.0, 0.3, 0.0, 0.0]])}, "mover"),  # a mover standing still on the axis
 ])
 def test_a_collision_names_what_it_hit(obstacles, kind):
-    env = gym.make("QuadDepthAvoid-v0")
+    env = gym.make("QuadDepthAvoid-v1")
     _, info = env.reset(seed=0, options={"course": open_course(width=10.0, **obstacles)})
     assert info["hit"] == ""
     for _ in range(60):
@@ -141,7 +141,7 @@ def test_nearest_obstacle_by_hand():
 
 
 def test_reaching_the_goal_succeeds():
-    env = gym.make("QuadDepthAvoid-v0")
+    env = gym.make("QuadDepthAvoid-v1")
     env.reset(seed=0, options={"course": open_course(goal=np.array([5.0, 0.0]), width=10.0)})
     for _ in range(100):
         _, reward, terminated, truncated, info = env.step(np.array([0.0, 0.0]))
@@ -153,7 +153,7 @@ def test_reaching_the_goal_succeeds():
 
 
 def test_leaving_the_corridor_is_out_of_bounds():
-    env = gym.make("QuadDepthAvoid-v0")
+    env = gym.make("QuadDepthAvoid-v1")
     env.reset(seed=0, options={"course": open_course(width=4.0, start_yaw=math.pi / 2)})
     for _ in range(60):
         *_, terminated, truncated, info = env.step(np.array([1.0, 0.0]))
@@ -164,7 +164,7 @@ def test_leaving_the_corridor_is_out_of_bounds():
 
 
 def test_time_out_truncates_with_penalty():
-    env = gym.make("QuadDepthAvoid-v0", max_steps=5)
+    env = gym.make("QuadDepthAvoid-v1", max_steps=5)
     env.reset(seed=0, options={"course": open_course()})
     for _ in range(5):
         *_, terminated, truncated, info = env.step(np.array([-1.0, 0.0]))
@@ -218,12 +218,12 @@ def test_early_movers_curriculum_adds_movers_below_the_top_level_only():
                 assert np.all(np.abs(alt.movers[:, 3]) == LEVELS[4].mover_speed)
             assert course_difficulty(alt)["obstacles"] == course_difficulty(std)["obstacles"] + len(alt.movers) - len(
                 std.movers)
-    env = gym.make("QuadDepthAvoid-v0", levels="early_movers", level=3)
+    env = gym.make("QuadDepthAvoid-v1", levels="early_movers", level=3)
     env.reset(seed=0)
     assert len(env.unwrapped.course.movers) == 2 and env.unwrapped.course.levels == "early_movers"
     env.close()
     with pytest.raises(ValueError, match="levels"):
-        gym.make("QuadDepthAvoid-v0", levels="paper")
+        gym.make("QuadDepthAvoid-v1", levels="paper")
     with pytest.raises(ValueError, match="levels='paper'"):
         generate_course(np.random.default_rng(0), 2, "paper")
     with pytest.raises(ValueError, match="level=0"):
@@ -247,7 +247,7 @@ def test_images_show_the_movers_where_the_next_step_meets_them():
     course's positions at info["time"], the start of the next control period."""
     import pybullet as p
 
-    env = gym.make("QuadDepthAvoid-v0", level=4, info_movers=3)
+    env = gym.make("QuadDepthAvoid-v1", level=4, info_movers=3)
     _, info = env.reset(seed=3)
     base = env.unwrapped
     for _ in range(6):
@@ -261,7 +261,7 @@ def test_images_show_the_movers_where_the_next_step_meets_them():
 def test_the_camera_sees_an_obstacle_just_ahead_of_the_body():
     """A box face 0.22 m ahead of the body centre (3 cm before contact, 2 cm before the camera)
     reads as near, not as open space behind the near plane."""
-    env = gym.make("QuadDepthAvoid-v0", depth_dtype="float32")
+    env = gym.make("QuadDepthAvoid-v1", depth_dtype="float32")
     face = CAMERA_OFFSET + 0.02
     obs, info = env.reset(seed=0, options={"course": open_course(boxes=np.array([[face + 0.15, 0.0, 0.15, 2.0]]))})
     center = obs["depth"][0, 38:46, 38:46] * env.unwrapped.config.max_depth
@@ -269,7 +269,7 @@ def test_the_camera_sees_an_obstacle_just_ahead_of_the_body():
 
 
 def test_level_api():
-    env = gym.make("QuadDepthAvoid-v0", level=3)
+    env = gym.make("QuadDepthAvoid-v1", level=3)
     _, info = env.reset(seed=0)
     assert info["level"] == 3 and env.unwrapped.course.level == 3
     env.unwrapped.set_level(4)
@@ -289,8 +289,8 @@ def test_level_api():
 
 
 def test_movers_are_optional_and_the_rest_of_the_course_stays():
-    with_movers = gym.make("QuadDepthAvoid-v0", level=4)
-    without = gym.make("QuadDepthAvoid-v0", level=4, movers=False)
+    with_movers = gym.make("QuadDepthAvoid-v1", level=4)
+    without = gym.make("QuadDepthAvoid-v1", level=4, movers=False)
     a, b = with_movers.unwrapped, without.unwrapped
     for seed in (0, 1):
         with_movers.reset(seed=seed)
@@ -316,7 +316,7 @@ def test_movers_are_optional_and_the_rest_of_the_course_stays():
 ])
 def test_bad_config_names_the_key(kwargs, key):
     with pytest.raises(ValueError, match=key):
-        gym.make("QuadDepthAvoid-v0", **kwargs)
+        gym.make("QuadDepthAvoid-v1", **kwargs)
 
 
 def test_every_config_key_rejects_a_wrong_type_by_name():
@@ -329,7 +329,7 @@ def test_every_config_key_rejects_a_wrong_type_by_name():
 
 
 def test_bad_actions_raise():
-    env = gym.make("QuadDepthAvoid-v0").unwrapped
+    env = gym.make("QuadDepthAvoid-v1").unwrapped
     env.reset(seed=0)
     with pytest.raises(ValueError, match="NaN"):
         env.step(np.array([np.nan, 0.0]))
@@ -338,19 +338,19 @@ def test_bad_actions_raise():
 
 
 def test_spaces_layout_and_dtypes():
-    env = gym.make("QuadDepthAvoid-v0", depth_dtype="float32", climb_action=True)
+    env = gym.make("QuadDepthAvoid-v1", depth_dtype="float32", climb_action=True)
     obs, _ = env.reset(seed=0)
     assert env.action_space.shape == (3,)
     assert obs["state"].shape == (len(state_layout(env.unwrapped.config)),) == (18,)
     assert obs["depth"].dtype == np.float32 and obs["depth"].shape == (1, 84, 84)
     assert 0.0 <= obs["depth"].min() and obs["depth"].max() <= 1.0
     assert env.observation_space.contains(obs)
-    default = gym.make("QuadDepthAvoid-v0")
+    default = gym.make("QuadDepthAvoid-v1")
     assert default.observation_space["depth"].dtype == np.uint8 and default.observation_space["state"].shape == (17,)
 
 
 def test_observe_time_appends_the_budget_left():
-    env = gym.make("QuadDepthAvoid-v0", observe_time=True, max_steps=4)
+    env = gym.make("QuadDepthAvoid-v1", observe_time=True, max_steps=4)
     assert env.observation_space["state"].shape == (18,)
     assert env.unwrapped.state_layout[-1] == "time_left"
     obs, _ = env.reset(seed=0, options={"course": open_course(goal=np.array([20.0, 0.0]), width=30.0)})
@@ -361,11 +361,11 @@ def test_observe_time_appends_the_budget_left():
         assert not terminated
         left.append(obs["state"][-1])
     assert left == pytest.approx([1.0, 0.75, 0.5, 0.25, 0.0]) and info["timeout"]
-    assert "time_left" not in state_layout(gym.make("QuadDepthAvoid-v0").unwrapped.config)
+    assert "time_left" not in state_layout(gym.make("QuadDepthAvoid-v1").unwrapped.config)
 
 
 def test_observe_movers_gives_the_nearest_movers_in_the_yaw_frame():
-    env = gym.make("QuadDepthAvoid-v0", observe_movers=2, observe_time=True)
+    env = gym.make("QuadDepthAvoid-v1", observe_movers=2, observe_time=True)
     assert env.observation_space["state"].shape == (17 + 1 + 10,)
     layout = env.unwrapped.state_layout
     assert layout[17] == "time_left" and layout[18:23] == ["mover0_present", "mover0_x", "mover0_y", "mover0_vx",
@@ -381,19 +381,19 @@ def test_observe_movers_gives_the_nearest_movers_in_the_yaw_frame():
     np.testing.assert_allclose(m[1], [1.0, 0.0, -8.0 / 10, 0.5, 0.0], atol=0.02)
     obs, *_ = env.step(np.array([-1.0, 0.0]))  # 0.1 s later the near mover is 5 cm lower in y
     assert obs["state"][18 + 1] == pytest.approx((1.0 - 0.05 - env.unwrapped._state[0][1]) / 10, abs=0.01)
-    one = gym.make("QuadDepthAvoid-v0", observe_movers=2)
+    one = gym.make("QuadDepthAvoid-v1", observe_movers=2)
     obs, _ = one.reset(seed=0, options={"course": open_course(movers=np.array([[3.0, 0.0, 0.3, 0.5, 0.0]]))})
     np.testing.assert_array_equal(obs["state"][-5:], 0.0)  # a second slot with no mover reads all zeros
     assert obs["state"][-10] == 1.0
     obs, _ = one.reset(seed=0, options={"course": open_course()})
     np.testing.assert_array_equal(obs["state"][-10:], 0.0)
     with pytest.raises(ValueError, match="observe_movers"):
-        gym.make("QuadDepthAvoid-v0", observe_movers=9)
+        gym.make("QuadDepthAvoid-v1", observe_movers=9)
 
 
 def test_info_movers_lists_the_movers_along_the_course_in_the_yaw_frame():
-    env = gym.make("QuadDepthAvoid-v0", info_movers=3)
-    plain = gym.make("QuadDepthAvoid-v0")
+    env = gym.make("QuadDepthAvoid-v1", info_movers=3)
+    plain = gym.make("QuadDepthAvoid-v1")
     assert env.observation_space == plain.observation_space  # training signal only
     # listed along x, not by distance: the mover at x 14 m (out of the 10 m range) comes
     # after the one at x 3 m although it is given first; heading +x, so the yaw frame is the world's
@@ -411,11 +411,11 @@ def test_info_movers_lists_the_movers_along_the_course_in_the_yaw_frame():
     assert info["movers"][0, 2] == pytest.approx((1.0 - 0.05 - pos[1]) / 10, abs=0.01)
     assert "movers" not in plain.reset(seed=0)[1]
     with pytest.raises(ValueError, match="info_movers"):
-        gym.make("QuadDepthAvoid-v0", info_movers=-1)
+        gym.make("QuadDepthAvoid-v1", info_movers=-1)
 
 
 def test_goal_bearing_and_distance_in_state():
-    env = gym.make("QuadDepthAvoid-v0")
+    env = gym.make("QuadDepthAvoid-v1")
     course = open_course(goal=np.array([5.0, 5.0]), width=30.0)
     obs, _ = env.reset(seed=0, options={"course": course})
     layout = env.unwrapped.state_layout
@@ -426,15 +426,15 @@ def test_goal_bearing_and_distance_in_state():
 
 def test_depth_noise_dropout_and_jitter_change_the_image():
     course = open_course(boxes=np.array([[3.0, 0.0, 0.15, 5.0]]))
-    clean, _ = gym.make("QuadDepthAvoid-v0", depth_dtype="float32").reset(seed=0, options={"course": course})
-    noisy, _ = gym.make("QuadDepthAvoid-v0", depth_dtype="float32", depth_noise=0.05).reset(
+    clean, _ = gym.make("QuadDepthAvoid-v1", depth_dtype="float32").reset(seed=0, options={"course": course})
+    noisy, _ = gym.make("QuadDepthAvoid-v1", depth_dtype="float32", depth_noise=0.05).reset(
         seed=0, options={"course": course})
     diff = (noisy["depth"] - clean["depth"])[0, 30:54, 30:54] * 10.0
     assert 0.03 < diff.std() < 0.07
-    dropped, _ = gym.make("QuadDepthAvoid-v0", depth_dtype="float32", depth_dropout=0.5).reset(
+    dropped, _ = gym.make("QuadDepthAvoid-v1", depth_dtype="float32", depth_dropout=0.5).reset(
         seed=0, options={"course": course})
     assert 0.4 < (dropped["depth"][0, 30:54, 30:54] == 1.0).mean() < 0.6
-    jittered, info = gym.make("QuadDepthAvoid-v0", depth_dtype="float32", camera_jitter=5.0).reset(
+    jittered, info = gym.make("QuadDepthAvoid-v1", depth_dtype="float32", camera_jitter=5.0).reset(
         seed=0, options={"course": course})
     assert not np.array_equal(jittered["depth"], clean["depth"])
 
@@ -496,7 +496,7 @@ def test_mover_clearance_term_in_the_env():
     ahead = Course(level=4, goal=np.array([18.0, 0.0]), width=12.0, start_yaw=0.0,
                    movers=np.array([[1.2, -0.6, 0.3, 0.5, 0.0]]))
     for scale, expect_cost in ((0.0, False), (10.0, True)):
-        env = gym.make("QuadDepthAvoid-v0", level=4, mover_clearance_scale=scale)
+        env = gym.make("QuadDepthAvoid-v1", level=4, mover_clearance_scale=scale)
         env.reset(seed=0, options={"course": ahead})
         costs = []
         for _ in range(5):
@@ -535,7 +535,7 @@ def test_world_builds_one_body_per_obstacle():
 
 
 def test_render_shows_chase_view_and_depth():
-    env = gym.make("QuadDepthAvoid-v0", render_mode="rgb_array", level=2)
+    env = gym.make("QuadDepthAvoid-v1", render_mode="rgb_array", level=2)
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == (240, 320 + 240, 3) and frame.dtype == np.uint8
@@ -547,7 +547,7 @@ def test_render_shows_chase_view_and_depth():
 def test_sb3_ppo_multi_input_runs():
     from stable_baselines3 import PPO
 
-    env = gym.make("QuadDepthAvoid-v0")
+    env = gym.make("QuadDepthAvoid-v1")
     model = PPO("MultiInputPolicy", env, n_steps=256, batch_size=64, n_epochs=1, seed=0, device="cpu")
     model.learn(3072)  # "a few thousand steps" (issue 5)
     assert model.num_timesteps >= 3072
@@ -561,7 +561,7 @@ def test_depth_frames_stack_the_last_images_oldest_first():
     from gymnasium.utils.env_checker import check_env
 
     course = open_course(width=10.0, boxes=np.array([[5.0, 0.0, 0.15, 5.0]]))
-    single, stacked = gym.make("QuadDepthAvoid-v0"), gym.make("QuadDepthAvoid-v0", depth_frames=3)
+    single, stacked = gym.make("QuadDepthAvoid-v1"), gym.make("QuadDepthAvoid-v1", depth_frames=3)
     assert stacked.observation_space["depth"].shape == (3, 84, 84)
     one, _ = single.reset(seed=0, options={"course": course})
     obs, _ = stacked.reset(seed=0, options={"course": course})
@@ -576,6 +576,6 @@ def test_depth_frames_stack_the_last_images_oldest_first():
     clone = pickle.loads(pickle.dumps(stacked))
     a = np.array([0.5, 0.2])
     np.testing.assert_array_equal(stacked.step(a)[0]["depth"], clone.step(a)[0]["depth"])
-    check_env(gym.make("QuadDepthAvoid-v0", depth_frames=2).unwrapped, skip_render_check=True)
+    check_env(gym.make("QuadDepthAvoid-v1", depth_frames=2).unwrapped, skip_render_check=True)
     with pytest.raises(ValueError, match="depth_frames"):
-        gym.make("QuadDepthAvoid-v0", depth_frames=0)
+        gym.make("QuadDepthAvoid-v1", depth_frames=0)

@@ -15,7 +15,7 @@ from navzoo.core.rotations import gravity_from_attitude
 from navzoo.estimators.attitude.fusion import AttitudeFusion
 from navzoo.estimators.attitude.gravity_net import GravityNet, load_checkpoint
 from navzoo.wrappers import AttitudeEstimate
-from navzoo.zoo.leaderboard import write_leaderboard
+from navzoo.zoo.tables import attitude
 from navzoo.zoo.trainers.supervised import attitude_mae, residual_variance
 
 from ..zoo_helpers import load_script, navzoo
@@ -71,8 +71,11 @@ def test_static_table(gravity_runs, tmp_path):
                          *(f"MLE with rejection, keep {k:.0%} of validation" for k in (0.9, 0.8, 0.7))}
     kept = [rows[f"MLE with rejection, keep {k:.0%} of validation"]["kept"][0] for k in (0.9, 0.8, 0.7)]
     assert kept == sorted(kept, reverse=True)  # a lower validation quantile keeps fewer test frames
-    text = (tmp_path / "attitude_static.md").read_text()
-    assert text.startswith("<!-- leaderboard -->") and "| Regression | 1 |" in text
+    data = json.loads((tmp_path / "attitude_static.json").read_text())
+    assert [r["seed"] for r in data["mle_runs"]] == [0] and data["mle_runs"][0]["reject_threshold"] > 0
+    assert (tmp_path / "figures" / "attitude_static_frames.png").stat().st_size > 1000
+    text = attitude.write(tmp_path).read_text()  # what navzoo leaderboard makes of the data
+    assert "| Regression | 1 |" in text and "paper's threshold on sqrt(S00 S11 S22)" in text
     # a training-budget variant (runs/gravity_mle_<suffix> + gravity_regression_<suffix>) gets its own rows
     import shutil
 
@@ -192,20 +195,9 @@ def test_flight_table_runs_every_method(gravity_runs, tmp_path):
     result = json.loads((tmp_path / "attitude_flight.json").read_text())
     assert set(result["rows"]) == {"Gyro", "Gyro+Acc", "Gyro+Regression", "Gyro+MLE", "Gyro+DGSphere",
                                    "Gyro+MLE+DGSphere", "Madgwick", "Mahony"}
-    assert (tmp_path / "attitude_flight.png").stat().st_size > 10_000
-    # the leaderboard picks the marked tables up, after the suites
-    md = write_leaderboard(tmp_path, tmp_path / "LEADERBOARD.md", reps=50).read_text()
-    assert "## attitude_flight" in md and "Gyro+MLE+DGSphere" in md and "<!--" not in md
-
-
-def test_throughput_script_reports_every_figure(tmp_path):
-    bench = load_script("benchmarks/gravity_throughput.py")
-    assert bench.main(["--runs", "1", "--frames", "20", "--samples", "50", "--out", str(tmp_path)]) == 0
-    result = json.loads((tmp_path / "gravity_throughput.json").read_text())
-    for key in ("static_wall_fps", "static_cpu_fps", "static_rss_mb", "flight_wall_hz", "ekf_hz", "cnn_ms",
-                "dgsphere_ms"):
-        assert result[key] > 0, key
-    assert "frames/s" in (tmp_path / "gravity_throughput.md").read_text()
+    assert (tmp_path / "figures" / "attitude_flight.png").stat().st_size > 10_000
+    md = attitude.write(tmp_path).read_text()  # what navzoo leaderboard makes of the data
+    assert "## Flight" in md and "Gyro+MLE+DGSphere" in md and "## Static" not in md
 
 
 @pytest.mark.parametrize("experiment, head", [("gravity_mle", "mle"), ("gravity_regression", "regression")])

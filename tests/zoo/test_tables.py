@@ -17,7 +17,7 @@ def fake_run(root: Path, name: str, seed: int, rates: list[float], milestones: i
     run = root / name.replace("/", ".") / str(seed)
     run.mkdir(parents=True)
     kwargs = "" if movers else "  kwargs:\n    movers: false\n"
-    (run / "config.yaml").write_text(f"name: {name}\nseed: {seed}\nenv:\n  id: QuadDepthAvoid-v0\n{kwargs}"
+    (run / "config.yaml").write_text(f"name: {name}\nseed: {seed}\nenv:\n  id: QuadDepthAvoid-v1\n{kwargs}"
                                      "agent:\n  evaluation:\n    level: 4\n    milestones: "
                                      f"{[1000 * (i + 1) for i in range(milestones)]}\n")
     evals = [{"milestone": 1000 * (i + 1), "at_episode": 1000 * (i + 1), "at_step": 10 * i, "success_rate": r,

@@ -29,7 +29,7 @@ def test_train_produces_a_complete_run_folder(tmp_path):
     assert steps_in(run / "final_model.zip") == 600
     ev = json.loads((run / "eval.json").read_text())
     assert ev["episodes"] == 3 and ev["success_rate"] + ev["collision_rate"] + ev["timeout_rate"] == pytest.approx(1)
-    assert len(ev["raw"]) == 3 and ev["experiment"] == "nav_td3" and ev["seed"] == 3
+    assert len(ev["raw"]) == 3 and ev["experiment"] == "nav_risk/td3" and ev["seed"] == 3
     events = [p for p in (run / "tb").rglob("events.out.tfevents*")]
     acc = EventAccumulator(str(events[0].parent))
     acc.Reload()

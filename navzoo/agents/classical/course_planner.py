@@ -1,8 +1,8 @@
-"""A privileged planner for QuadDepthAvoid-v0: it knows the course map and follows a shortest path.
+"""A privileged planner for QuadDepthAvoid-v1: it knows the course map and follows a shortest path.
 
 Not a fair competitor of the depth-image agents: it reads the course of the env it flies
 through the env's privileged interface (attributes of ``env.unwrapped``, listed in the
-QuadDepthAvoid-v0 docstring: ``course`` with its goal, width, static-obstacle grid
+QuadDepthAvoid-v1 docstring: ``course`` with its goal, width, static-obstacle grid
 ``occupancy`` and the movers' ``mover_positions``; ``distance_scale``; ``config``), so it
 imports no env. Each episode it solves proves that course solvable with the env's vehicle,
 controller and step budget, so its success rate per level is a floor under what a policy
@@ -192,7 +192,7 @@ class CoursePlanner:
         layout = getattr(env.unwrapped, "state_layout", None)
         if layout is None or not all(hasattr(env.unwrapped, name) for name in ("course", "distance_scale", "config")):
             raise ValueError(f"{env} has no state_layout / course / distance_scale / config; the course planner "
-                             "needs QuadDepthAvoid-v0")
+                             "needs QuadDepthAvoid-v1")
         return cls(env.unwrapped, layout, **kwargs)
 
     def pose(self, state: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, float]:

@@ -1,4 +1,4 @@
-"""A scripted depth-reactive controller for QuadDepthAvoid-v0: steer away from the nearest depth.
+"""A scripted depth-reactive controller for QuadDepthAvoid-v1: steer away from the nearest depth.
 
 From the depth image it takes a horizontal band around the horizon (rows ``band`` as
 fractions of the height, above most of the ground seen in the lower rows) and the
@@ -52,7 +52,7 @@ class DepthReactiveController:
     def from_env(cls, env, **kwargs) -> DepthReactiveController:
         layout = getattr(env.unwrapped, "state_layout", None)
         if layout is None:
-            raise ValueError(f"{env} has no state_layout; the depth-reactive controller needs QuadDepthAvoid-v0")
+            raise ValueError(f"{env} has no state_layout; the depth-reactive controller needs QuadDepthAvoid-v1")
         return cls(layout, **kwargs)
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):

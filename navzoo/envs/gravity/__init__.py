@@ -1,4 +1,4 @@
-"""GravityFromImage-v0: camera frames with gravity labels, and flight sensor streams (spec/attitude.md)."""
+"""GravityFromImage-v0: camera frames with gravity labels, and flight sensor streams (docs/papers/attitude.md)."""
 
 from navzoo.envs.gravity.config import GravityConfig
 from navzoo.envs.gravity.env import GravityFromImageEnv

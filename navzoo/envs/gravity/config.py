@@ -1,4 +1,4 @@
-"""Configuration of GravityFromImage-v0 (defaults from ``spec/attitude.md``).
+"""Configuration of GravityFromImage-v0 (defaults from ``docs/papers/attitude.md``).
 
 Every keyword of ``gym.make("GravityFromImage-v0", ...)`` is a field here; values are
 validated by ``navzoo.core.config`` (unknown keys and out-of-range values raise

@@ -33,7 +33,7 @@ class GravityFromImageEnv(gym.Env):
     """
     ## Description
     Estimate the direction of gravity (roll and pitch) of a camera carried by a drone in a
-    procedural town (spec/attitude.md). ``mode="static"`` gives independent labelled frames
+    procedural town (docs/papers/attitude.md). ``mode="static"`` gives independent labelled frames
     from random poses, the dataset of the gravity CNN; ``mode="flight"`` flies a square
     route and streams IMU samples with camera frames and LiDAR sweeps at lower rates, the
     input of the attitude filters.

@@ -1,6 +1,6 @@
 """The flight of GravityFromImage-v0's ``mode="flight"``: a square route flown by a multirotor.
 
-The paper flies a square route at constant altitude (spec/attitude.md, "Reported
+The paper flies a square route at constant altitude (docs/papers/attitude.md, "Reported
 results"). We plan it kinematically and derive everything else from the motion so the
 sensors are consistent with each other:
 

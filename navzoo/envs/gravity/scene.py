@@ -1,6 +1,6 @@
 """Procedural towns of GravityFromImage-v0: blocks, streets, buildings, walls, trees.
 
-The paper renders AirSim's "Neighborhood" (spec/attitude.md, "Dataset"); ours is a grid
+The paper renders AirSim's "Neighborhood" (docs/papers/attitude.md, "Dataset"); ours is a grid
 town drawn per seed: ``blocks x blocks`` city blocks separated by streets. Each block
 holds one to four buildings (boxes with a window facade texture, random height and
 colour; a third of them turned by up to 30 deg so walls face several directions), a few

@@ -1,4 +1,4 @@
-"""Configuration of DynamicObstacleNav-v0 (defaults from ``spec/nav_risk.md``).
+"""Configuration of DynamicObstacleNav-v0 (defaults from ``docs/papers/nav_risk.md``).
 
 Every keyword of ``gym.make("DynamicObstacleNav-v0", ...)`` is a field here; see
 ``navzoo.core.config`` for how values are validated.

@@ -33,7 +33,7 @@ class DynamicObstacleNavEnv(gym.Env):
     ## Description
     A differential-drive robot with a 360 deg laser scanner drives to a goal in a walled
     arena (10 m x 10 m by default) among moving disc obstacles, as in "DRL navigation
-    among dynamic obstacles with risk perception and path selection" (``spec/nav_risk.md``).
+    among dynamic obstacles with risk perception and path selection" (``docs/papers/nav_risk.md``).
     Obstacles move by a ``linear``, ``random_waypoint`` or ``social_force`` model; optional
     static boxes and poles add static structure (poles are point landmarks for SLAM).
     The engine is batched numpy (``NavEngine``) with a numba ray caster; the native vector

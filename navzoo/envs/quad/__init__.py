@@ -1,4 +1,4 @@
-"""QuadDepthAvoid-v0: pybullet quadrotor, cascaded controller, curriculum courses, depth camera."""
+"""QuadDepthAvoid-v1: pybullet quadrotor, cascaded controller, curriculum courses, depth camera."""
 
 from navzoo.envs.quad.config import QuadConfig
 from navzoo.envs.quad.levels import LEVELS, course_difficulty, generate_course

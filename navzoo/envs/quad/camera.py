@@ -1,4 +1,4 @@
-"""The forward depth camera of QuadDepthAvoid-v0 (pybullet TinyRenderer, headless).
+"""The forward depth camera of QuadDepthAvoid-v1 (pybullet TinyRenderer, headless).
 
 pybullet's depth buffer z in [0, 1] is non-linear in distance; the metric (planar,
 along the optical axis) depth is ``far * near / (far - (far - near) * z)``

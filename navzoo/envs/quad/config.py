@@ -1,8 +1,10 @@
-"""Configuration of QuadDepthAvoid-v0 (defaults from ``spec/quad_gru_a3c.md``).
+"""Configuration of QuadDepthAvoid-v1 (defaults from ``spec/quad_gru_a3c.md``).
 
-Every keyword of ``gym.make("QuadDepthAvoid-v0", ...)`` is a field here; see
+Every keyword of ``gym.make("QuadDepthAvoid-v1", ...)`` is a field here; see
 ``navzoo.core.config`` for how values are validated. The world of each curriculum level
 comes from ``navzoo.envs.quad.levels``; ``level`` picks the one an episode starts in.
+``QuadDepthAvoid-v0`` is the same class registered with ``near=0.05,
+mover_order="after_image"`` (the env's Version History).
 
 Scale: the paper commands forward speed in [0.05, 0.25] of AirSim's velocity units; we
 multiply by ``speed_scale`` = 10, so the default forward speed range is [0.5, 2.5] m/s.
@@ -67,8 +69,11 @@ class QuadConfig:
     # camera
     image_size: int = bounded(84, 16, 512, "depth image side (px)")
     fov: float = bounded(90.0, 10.0, 170.0, "camera field of view (deg), square image")
-    near: float = bounded(0.01, 0.001, 1.0, "camera near plane (m); the camera is 0.03 m ahead of the "
-                          "collision box, so anything nearer than near + 0.03 m to its front is not seen")
+    near: float = bounded(0.01, 0.001, 1.0, "camera near plane (m; v0: 0.05); the camera is 0.03 m ahead "
+                          "of the collision box, so anything nearer than near + 0.03 m to its front is not seen")
+    mover_order: str = choice("before_image", ("before_image", "after_image"), "when a step moves the movers "
+                              "to where they stand during the next step: 'before_image' (v1), or 'after_image', "
+                              "at the start of the next step (v0: images show them one control period late)")
     max_depth: float = bounded(10.0, 0.5, 100.0, "depth is clipped to this range (m) and normalised by it")
     depth_dtype: str = choice("uint8", ("uint8", "float32"), "uint8 grey levels 0-255 (paper) or float32 in [0, 1]")
     depth_frames: int = bounded(1, 1, 8, "depth images in the observation: the newest last, older ones before it")

@@ -1,4 +1,4 @@
-"""QuadDepthAvoid-v0: a pybullet quadrotor that avoids obstacles from a depth image."""
+"""QuadDepthAvoid-v1: a pybullet quadrotor that avoids obstacles from a depth image."""
 
 from __future__ import annotations
 
@@ -82,7 +82,8 @@ class QuadDepthAvoidEnv(gym.Env):
       convolutional encoder sees obstacle motion directly. The movers are kinematic: they
       stand still during a control period and are moved at its end, before the image is
       taken, to where they stand during the next one, so an image shows them where the
-      next action will meet them.
+      next action will meet them (v0, ``mover_order="after_image"``: at the start of the
+      next period, after the image).
     - ``state``: ``Box(-1, 1, (17,), float32)`` (18 with the climb action), clipped:
 
       | index | entry | scale |
@@ -159,7 +160,7 @@ class QuadDepthAvoidEnv(gym.Env):
     ```python
     import gymnasium as gym
     import navzoo
-    env = gym.make("QuadDepthAvoid-v0", level=3, depth_noise=0.05, render_mode="rgb_array")
+    env = gym.make("QuadDepthAvoid-v1", level=3, depth_noise=0.05, render_mode="rgb_array")
     env.unwrapped.set_level(4)            # from the next reset on
     env.reset(options={"level": 2})       # or at this reset
     env.reset(options={"course": course}) # a hand-made navzoo.envs.quad.levels.Course
@@ -168,15 +169,13 @@ class QuadDepthAvoidEnv(gym.Env):
     raise ``ValueError`` naming the key.
 
     ## Version History
-    * v0: initial release.
-    * v0, 2026-12-21 (two bug fixes, id kept): the movers are moved before the image is
-      taken rather than at the start of the next step, so images no longer show them one
-      control period (5 cm at 0.5 m/s) late, and the near plane went from 0.05 to 0.01 m,
-      so an obstacle 2-7 cm ahead of the camera no longer reads as open space. Collisions
-      are unchanged. Every GRU-A3C result in ``benchmarks/results`` up to this change was
-      measured with the old images (``quad_experiments.md`` gives the effect measured on
-      three trained models: 0.01-0.03 more success on the fixed env); the first column
-      trained on the fixed env is ``quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred_env2``.
+    * v1: the movers are moved before the depth image is taken, so an image shows them where
+      the next action meets them (v0 drew them one control period late), and the camera's
+      near plane is 0.01 m (v0: 0.05 m, so obstacles 2-7 cm ahead of the camera read as open
+      space). The clearance reward and ``info["min_depth"]`` follow the image; dynamics and
+      collisions are unchanged.
+    * v0: initial release. Still registered as this class with ``near=0.05,
+      mover_order="after_image"``, which reproduces its observations exactly.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -285,8 +284,8 @@ class QuadDepthAvoidEnv(gym.Env):
         collision = self._fly(float(speed), float(yaw_rate), float(climb))
         self._steps += 1
         self._prev_action = a
-        if self._movers:  # to where they stand during the next step, before the image shows them
-            move_movers(self._client, self.course, self._movers, self._steps * cfg.control_period)
+        if self._movers and cfg.mover_order == "before_image":  # to where they stand during the next step,
+            move_movers(self._client, self.course, self._movers, self._steps * cfg.control_period)  # then the image
 
         pos, orn, vel, _ = self._state
         self._path_length += math.hypot(pos[0] - start[0], pos[1] - start[1])
@@ -313,7 +312,7 @@ class QuadDepthAvoidEnv(gym.Env):
         """What a collision at ``pos`` hit: the ground, or the kind of the nearest obstacle."""
         if pos[2] < FLOOR + BODY_HALF_EXTENTS[2] + 0.05:
             return "ground"
-        # the movers stood where the previous step (or reset) placed them: at the start of this step
+        # the movers stood during this step where they stand at its start (either mover_order)
         return nearest_obstacle(self.course, pos[:2], (self._steps - 1) * self.config.control_period)[0]
 
     def render(self):
@@ -340,6 +339,8 @@ class QuadDepthAvoidEnv(gym.Env):
         cfg = self.config
         c = self._client
         body = self.vehicle.body
+        if self._movers and cfg.mover_order == "after_image":  # v0: moved only now, after the last image
+            move_movers(c, self.course, self._movers, self._steps * cfg.control_period)
         every = cfg.controller_every
         dt_c = every * PHYSICS_DT
         pos, orn, vel, omega = self._state
@@ -493,6 +494,7 @@ class QuadDepthAvoidEnv(gym.Env):
         self.controller.set_state(controller_state)
         if self.course is not None:
             self._build()
-            if self._movers:
-                move_movers(self._client, self.course, self._movers, self._steps * self.config.control_period)
+            if self._movers:  # where the last step (or reset) left them
+                steps = self._steps if self.config.mover_order == "before_image" else max(self._steps - 1, 0)
+                move_movers(self._client, self.course, self._movers, steps * self.config.control_period)
             self.vehicle.set_state(vehicle_state, thrusts)

@@ -1,4 +1,4 @@
-"""Curriculum levels and procedural obstacle courses of QuadDepthAvoid-v0.
+"""Curriculum levels and procedural obstacle courses of QuadDepthAvoid-v1.
 
 A course is a corridor along +x: the quadrotor starts at the origin heading roughly
 along x and must reach a goal ``goal_distance`` ahead. Obstacles (trees = vertical

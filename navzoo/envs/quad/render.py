@@ -1,4 +1,4 @@
-"""``rgb_array`` frames of QuadDepthAvoid-v0: a chase-camera view beside the depth image.
+"""``rgb_array`` frames of QuadDepthAvoid-v1: a chase-camera view beside the depth image.
 
 Both come from pybullet's TinyRenderer, so rendering works headless.
 """

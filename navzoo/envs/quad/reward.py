@@ -1,4 +1,4 @@
-"""Reward of QuadDepthAvoid-v0: ``R = r_c + r_d + r_g + r_h + r_s`` (paper Eqs. 3-10), plus r_m (ours).
+"""Reward of QuadDepthAvoid-v1: ``R = r_c + r_d + r_g + r_h + r_s`` (paper Eqs. 3-10), plus r_m (ours).
 
 - r_c (Eqs. 4-5): with d_min the minimum depth of the central window, 0 when
   d_min >= threshold, ``clearance_scale (d_min - threshold)`` below it (the paper's

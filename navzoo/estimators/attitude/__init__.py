@@ -1,4 +1,4 @@
-"""Attitude estimators (spec/attitude.md): gravity CNN with uncertainty, DGSphere, attitude EKF.
+"""Attitude estimators (docs/papers/attitude.md): gravity CNN with uncertainty, DGSphere, attitude EKF.
 
 No Gymnasium import here: these are plain objects that wrappers and callbacks plug into envs.
 """

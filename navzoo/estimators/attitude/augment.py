@@ -1,4 +1,4 @@
-"""Label-consistent augmentation for the gravity-from-image CNN (spec/attitude.md, "Dataset").
+"""Label-consistent augmentation for the gravity-from-image CNN (docs/papers/attitude.md, "Dataset").
 
 Camera convention (``navzoo.core.pinhole``, shared with the attitude env, which renders with it)
 ----------------------------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""DGSphere: gravity direction from the wall normals of one LiDAR scan (spec/attitude.md,
+"""DGSphere: gravity direction from the wall normals of one LiDAR scan (docs/papers/attitude.md,
 section 'LiDAR gravity ("depth-Gaussian sphere", DGSphere)').
 
 Idea: man-made scenes are full of vertical planes (walls, facades). Their normals are

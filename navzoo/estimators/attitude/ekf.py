@@ -1,4 +1,4 @@
-"""Roll/pitch EKF fused from a gyro and gravity-vector measurements, and its baselines (spec/attitude.md, "EKF").
+"""Roll/pitch EKF fused from a gyro and gravity-vector measurements, and its baselines (docs/papers/attitude.md, "EKF").
 
 State ``x = (roll, pitch)`` (rad, ZYX Euler of navzoo.core.rotations), covariance ``P`` (2x2).
 

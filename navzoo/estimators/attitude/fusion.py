@@ -1,6 +1,6 @@
 """Attitude fusion: the EKF driven by a gyro with gravity updates from the CNN, DGSphere or the accelerometer.
 
-This is the method of spec/attitude.md ("EKF") assembled from its parts, one object per
+This is the method of docs/papers/attitude.md ("EKF") assembled from its parts, one object per
 row of the dynamic table: ``AttitudeFusion(gravity_sources=...)`` with any subset of
 ``"acc"`` (Gyro+Acc), ``"cnn"`` (Gyro+MLE, or Gyro+Regression with a regression net) and
 ``"dgsphere"`` (Gyro+DGSphere); ``()`` is Gyro-only integration (the EKF's predict).

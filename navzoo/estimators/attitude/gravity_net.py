@@ -1,4 +1,4 @@
-"""Gravity-from-image CNN with uncertainty (spec/attitude.md, "Network (MLE)").
+"""Gravity-from-image CNN with uncertainty (docs/papers/attitude.md, "Network (MLE)").
 
 A compact CNN trained from scratch (the paper's ImageNet VGG16 cannot be downloaded here) maps
 one camera image (conventions in :mod:`navzoo.estimators.attitude.augment`: uint8 H x W x 3, or

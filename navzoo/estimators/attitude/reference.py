@@ -1,6 +1,6 @@
 """Reference attitude filters from the ``ahrs`` package (Madgwick, Mahony), as roll/pitch in our convention.
 
-Extra baselines next to spec/attitude.md "EKF" (Gyro, Gyro+Acc): the same IMU stream, a textbook
+Extra baselines next to docs/papers/attitude.md "EKF" (Gyro, Gyro+Acc): the same IMU stream, a textbook
 complementary/gradient filter. ``ahrs`` is a dev dependency (``pip install -c constraints.txt ahrs``);
 it is imported when a function runs, so this module imports without it.
 

@@ -34,7 +34,7 @@ __all__ = ["RiskParams", "collision_probability", "risk_features"]
 
 @dataclass(frozen=True)
 class RiskParams:
-    """Constants of the CP formulas (all configurable; defaults from spec/nav_risk.md)."""
+    """Constants of the CP formulas (all configurable; defaults from docs/papers/nav_risk.md)."""
 
     dt_ref: float = 0.15  # s
     r_min: float = 0.1  # m, sensing band lower edge (P_d = 1 inside)

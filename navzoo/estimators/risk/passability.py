@@ -58,7 +58,7 @@ def box_overlap(a, b):
 
 @dataclass(frozen=True)
 class PassabilityParams:
-    """Geometry of the sector corridors (defaults from spec/nav_risk.md and the env's robot)."""
+    """Geometry of the sector corridors (defaults from docs/papers/nav_risk.md and the env's robot)."""
 
     num_sectors: int = 5
     fov: float = np.pi  # rad, sectors cover [-fov/2, fov/2]

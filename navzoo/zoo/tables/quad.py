@@ -1,4 +1,4 @@
-"""The quadrotor tables: success on QuadDepthAvoid-v0's top level after N training episodes.
+"""The quadrotor tables: success on QuadDepthAvoid's top level after N training episodes.
 
 Data: ``results/quad_top_level/<experiment>__seed<k>.json``, one cell per milestone
 (``after_1000`` ... ``after_5000``), each the outcomes of deterministic level-4 episodes on
@@ -187,7 +187,7 @@ def plot_curves(groups: dict[str, list[dict]], names: list[str], path: Path) -> 
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
-    ax.set_title("QuadDepthAvoid-v0: top-level success (mean, min-max over seeds)", fontsize=10)
+    ax.set_title("QuadDepthAvoid: top-level success (mean, min-max over seeds)", fontsize=10)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -211,10 +211,12 @@ def write(results_dir: str | Path = RESULTS_DIR) -> Path:
     plot = plot_curves(groups, [n for n in ROWS if n in groups], results_dir / "plots" / f"{SUITE}_curve.png")
     episodes = len(next(iter(groups.values()))[0]["evaluations"][0]["successes"])
     text = "\n".join([
-        "# QuadDepthAvoid-v0: success on level 4 after N training episodes", "",
+        "# QuadDepthAvoid: success on level 4 after N training episodes", "",
         f"Built by `navzoo leaderboard` from `results/{SUITE}/*.json`: success pooled over training seeds with a "
         f"95 % Wilson interval, {episodes} deterministic level-4 episodes per milestone and seed (evaluation seeds "
-        "from 5,000,000). The paper reports 0.72 for GRU-A3C + CL after 5,000 episodes.", "",
+        "from 5,000,000). The paper reports 0.72 for GRU-A3C + CL after 5,000 episodes. The files name "
+        "`QuadDepthAvoid-v0`; which rows were flown on v0's images and which on v1's is on the env's docs page "
+        "(Versions).", "",
         "## Headline", "", headline_table(groups), "",
         "## Every canonical row", "",
         "`<row>_averaged`: the same runs' milestones played with their weight average "

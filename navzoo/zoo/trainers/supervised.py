@@ -1,7 +1,7 @@
 """The supervised trainer of ``navzoo train``: the gravity CNN (agent configs with ``kind: gravity_cnn``).
 
 ``navzoo train experiment=attitude/gravity_mle`` (or ``attitude/gravity_regression``;
-spec/attitude.md, "Network (MLE)"). The datasets come from GravityFromImage-v0's static
+docs/papers/attitude.md, "Network (MLE)"). The datasets come from GravityFromImage-v0's static
 mode (``navzoo dataset gravity``) and are written on first use under ``data_root`` with the
 split seeds of the config (train 0, validation 1, test 2: disjoint towns and poses).
 Training: Adam, the head's loss (NLL of the label under N(mu, L L^T), or MSE), the spec's

@@ -1,4 +1,4 @@
-# Gravity CNN (spec/attitude.md "Network (MLE)"), trained by navzoo.zoo.train_gravity
+# Gravity CNN (the attitude paper's network, MLE or regression head), trained by navzoo.zoo.trainers.supervised
 name: gravity_cnn
 kind: gravity_cnn
 model:                     # navzoo.estimators.attitude.gravity_net.GravityNet keywords

@@ -1,5 +1,5 @@
-# QuadDepthAvoid-v0; kwargs are QuadConfig keys (validated by the env)
-id: QuadDepthAvoid-v0
+# QuadDepthAvoid-v1; kwargs are QuadConfig keys (validated by the env)
+id: QuadDepthAvoid-v1
 n_envs: 2                 # SB3 baselines only; A3C runs one env per worker
 kwargs:
   level: 4

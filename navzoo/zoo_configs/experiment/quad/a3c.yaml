@@ -1,5 +1,5 @@
 # @package _global_
-# A3C (feed-forward) on QuadDepthAvoid-v0 level 4, no curriculum; the movers of our level 4 kept.
+# A3C (feed-forward) on QuadDepthAvoid-v1 level 4, no curriculum; the movers of our level 4 kept.
 # Produced: results/quad_top_level/quad_a3c_n20_f4_mreg_n10_ln__seed*.json
 name: quad/a3c
 defaults:
