@@ -1,11 +1,26 @@
-"""GRU-A3C and A3C with an SB3-like API (``spec/quad_gru_a3c.md``).
+"""GRU-A3C and A3C with an SB3-like API (``docs/papers/quad_gru_a3c.md``).
+
+GRU-A3C is the asynchronous advantage actor-critic of Mnih et al. 2016 with a GRU(256) core
+on depth images: ``model.py`` is the network, ``worker.py`` a worker's n-step rollouts and
+A3C loss, ``returns.py`` the n-step / GAE returns, ``shared_adam.py`` the shared optimiser.
+A3C is the paper's ablation, a dense core in place of the GRU. ``config.py`` lists and checks
+every option; the research plug-ins (auxiliary heads, privileged critic) are in ``heads.py``.
+
+Curriculum learning (the paper's CL; ``navzoo.callbacks.LevelCurriculum``): the env has
+levels Env_Level 1-4 of increasing difficulty. Training starts at the first level; the
+success of each episode played at the current level fills a window of ``window`` episodes,
+and when the window is full and its mean reaches ``promote`` the trainer moves the level up
+(the window restarts). The level is shared by all workers: a shared counter that each
+worker reads at its episode starts. Ours: ``demote`` (a full window below it moves the
+level down) and ``rehearse`` (an episode started below the top level is played at the top
+level with probability p).
 
 Written here rather than taken from a library because neither SB3 nor sb3-contrib has an
 asynchronous (hogwild, multi-process) actor-critic, and A3C's known pitfalls (shared Adam
 state, gradient hand-over since PyTorch 2.0, bootstrapping on truncation only, worker
 failure handling) are the point of the reproduction.
 
-    agent = GRUA3C("QuadDepthAvoid-v0", n_workers=2, curriculum=LevelCurriculum())
+    agent = GRUA3C("QuadDepthAvoid-v1", n_workers=2, curriculum=LevelCurriculum())
     agent.learn(total_episodes=5000, log_dir="runs/quad_gru_a3c_cl/0")
     action, state = agent.predict(obs, state, episode_start, deterministic=True)
     agent.save("model.pt"); agent = GRUA3C.load("model.pt")
@@ -16,10 +31,10 @@ curriculum level, logs to TensorBoard (``rollout/ep_return``, ``rollout/success_
 ``curriculum/top_level_success_rate`` (a curriculum's top-level episodes, rehearsal ones included),
 ``curriculum/window_success_rate`` (the promotion window: episodes at the current level),
 ``curriculum/level``, ``time/SPS``, ``train/policy_loss``, ``train/value_loss``,
-``train/entropy``, ``train/learning_rate``, ``train/depth_loss`` (with ``depth_prediction``),
-``train/mover_loss`` (with ``mover_prediction``), ``train/mover_columns_loss`` (with ``mover_columns``),
-``eval/success_rate``, ``eval/averaged_success_rate`` (with ``weight_averaging``)), shows a
-progress bar and writes checkpoints.
+``train/entropy``, ``train/learning_rate``, ``train/<head>_loss`` for each auxiliary head
+(``depth_loss``, ``mover_loss``, ``mover_columns_loss``), ``eval/success_rate``,
+``eval/averaged_success_rate`` (with ``weight_averaging``)), shows a progress bar and
+writes checkpoints.
 
 ``weight_averaging=beta`` > 0 keeps, in this process, an exponential moving average of the
 shared weights (torch's ``AveragedModel`` with its EMA update, in shared memory), updated
@@ -59,12 +74,10 @@ import torch.multiprocessing as tmp
 from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 from tqdm import tqdm
 
+from navzoo.agents.a3c.config import build_a3c_config
 from navzoo.agents.a3c.model import ActorCritic, to_tensor
 from navzoo.agents.a3c.shared_adam import SharedAdam
 from navzoo.agents.a3c.worker import (
-    LR_SCHEDULES,
-    VALUE_LOSSES,
-    BPTTWindow,
     evaluate_policy,
     evaluator_main,
     make_env,
@@ -73,7 +86,6 @@ from navzoo.agents.a3c.worker import (
     worker_main,
 )
 from navzoo.callbacks.curriculum import LevelCurriculum
-from navzoo.core.seeding import TRAINING_EVAL_SEED_BASE
 
 __all__ = ["GRUA3C", "A3C", "WorkerError", "AVERAGED_SUFFIX", "snapshot_path", "evaluate_checkpoint"]
 
@@ -124,115 +136,31 @@ class GRUA3C:
 
     recurrent_default = True
 
-    def __init__(self, env, n_workers: int = 2, n_steps: int = 5, gamma: float = 0.99, learning_rate: float = 1e-4,
-                 entropy_coef: float = 0.01, value_coef: float = 0.5, max_grad_norm: float = 40.0,
-                 reward_scale: float = 1.0, lr_schedule: str = "constant", lr_final: float = 0.0,
-                 gae_lambda: float = 1.0, value_loss: str = "mse",
-                 hidden_size: int = 256, recurrent: bool | None = None, init_log_std: float = -0.5,
-                 separate_critic: bool = False, normalize_vector: bool = False, distribution: str = "gaussian",
-                 depth_prediction: int = 0, depth_coef: float = 1.0, mean_reg: float = 0.0,
-                 layer_norm: bool = False, mover_prediction: int = 0, mover_coef: float = 1.0,
-                 mover_columns: int = 0, mover_columns_coef: float = 1.0, weight_averaging: float = 0.0,
-                 privileged_critic: int = 0, encoder: str = "conv3", log_std_boost: float = 0.0,
-                 log_std_boost_episodes: int = 0,
-                 exploration_std: float = 0.0, exploration_std_final: float | None = None,
-                 bptt_window: int = 0,
-                 curriculum: LevelCurriculum | None = None, level: int | None = None, seed: int = 0,
-                 eval_milestones=(), eval_episodes: int = 20, eval_level: int | None = None,
-                 eval_seed_base: int = TRAINING_EVAL_SEED_BASE, checkpoint_every: int = 500, log_window: int = 100,
-                 snapshot_every: int = 0):
-        if n_workers < 1:
-            raise ValueError(f"n_workers={n_workers!r} must be >= 1")
-        if n_steps < 1:
-            raise ValueError(f"n_steps={n_steps!r} must be >= 1")
-        if not 0.0 <= gamma <= 1.0:
-            raise ValueError(f"gamma={gamma!r} must lie in [0, 1]")
-        if max_grad_norm <= 0:
-            raise ValueError(f"max_grad_norm={max_grad_norm!r} must be positive")
-        if not reward_scale > 0:
-            raise ValueError(f"reward_scale={reward_scale!r} must be positive")
-        if lr_schedule not in LR_SCHEDULES:
-            raise ValueError(f"lr_schedule={lr_schedule!r} must be one of {list(LR_SCHEDULES)}")
-        if not 0.0 <= lr_final <= learning_rate:
-            raise ValueError(f"lr_final={lr_final!r} must lie in [0, learning_rate={learning_rate!r}]")
-        if not 0.0 <= gae_lambda <= 1.0:
-            raise ValueError(f"gae_lambda={gae_lambda!r} must lie in [0, 1]")
-        if value_loss not in VALUE_LOSSES:
-            raise ValueError(f"value_loss={value_loss!r} must be one of {list(VALUE_LOSSES)}")
-        if not depth_coef >= 0:
-            raise ValueError(f"depth_coef={depth_coef!r} must be >= 0")
-        if not mover_coef >= 0:
-            raise ValueError(f"mover_coef={mover_coef!r} must be >= 0")
-        if not mover_columns_coef >= 0:
-            raise ValueError(f"mover_columns_coef={mover_columns_coef!r} must be >= 0")
-        if not 0.0 <= weight_averaging < 1.0:
-            raise ValueError(f"weight_averaging={weight_averaging!r} must lie in [0, 1) (0: off; the EMA decay "
-                             f"per episode otherwise)")
-        if not mean_reg >= 0:
-            raise ValueError(f"mean_reg={mean_reg!r} must be >= 0")
-        if mean_reg > 0 and distribution != "gaussian":
-            raise ValueError(f"mean_reg={mean_reg!r} needs distribution='gaussian' (it penalises the tanh mean's "
-                             f"pre-activation), got distribution={distribution!r}")
-        if not log_std_boost >= 0:
-            raise ValueError(f"log_std_boost={log_std_boost!r} must be >= 0")
-        if log_std_boost > 0 and distribution != "gaussian":
-            raise ValueError(f"log_std_boost={log_std_boost!r} needs distribution='gaussian' (it raises the "
-                             f"Gaussian's log-std), got distribution={distribution!r}")
-        if log_std_boost > 0 and not log_std_boost_episodes >= 1:
-            raise ValueError(f"log_std_boost_episodes={log_std_boost_episodes!r} must be >= 1 with "
-                             f"log_std_boost={log_std_boost!r} (the episode at which the boost reaches 0)")
-        if not exploration_std >= 0:
-            raise ValueError(f"exploration_std={exploration_std!r} must be >= 0 (0: the learned log-std)")
-        if exploration_std > 0 and distribution != "gaussian":
-            raise ValueError(f"exploration_std={exploration_std!r} needs distribution='gaussian' (it fixes the "
-                             f"Gaussian's std), got distribution={distribution!r}")
-        if exploration_std > 0 and log_std_boost > 0:
-            raise ValueError(f"exploration_std={exploration_std!r} replaces the learned log-std, so "
-                             f"log_std_boost={log_std_boost!r} would have no effect: set one of them")
-        if exploration_std_final is not None and not (exploration_std > 0 and exploration_std_final > 0):
-            raise ValueError(f"exploration_std_final={exploration_std_final!r} must be positive and needs "
-                             f"exploration_std > 0 (got {exploration_std!r})")
-        BPTTWindow(bptt_window)  # raises on a bad window size
-        if bptt_window and not (self.recurrent_default if recurrent is None else recurrent):
-            raise ValueError(f"bptt_window={bptt_window!r} needs a recurrent model (A3C's dense core keeps no state)")
+    def __init__(self, env, seed: int = 0, curriculum: LevelCurriculum | None = None, **options):
+        """``env``: an env id, an ``{"id", "kwargs"}`` spec or a picklable factory; ``curriculum``:
+        the shared level's rule (``navzoo.callbacks.LevelCurriculum``), or None; ``seed`` and
+        ``options``: the fields of :class:`~navzoo.agents.a3c.config.A3CConfig`, each checked
+        there (an unknown key or a value out of its range raises ``ValueError`` naming it)."""
+        self.config = cfg = build_a3c_config({**options, "seed": seed}, recurrent_default=self.recurrent_default)
         self.env_spec = _env_spec(env)
         probe = make_env(self.env_spec)
         self.observation_space, self.action_space = probe.observation_space, probe.action_space
         probe.close()
-        self.model_kwargs = {"recurrent": self.recurrent_default if recurrent is None else bool(recurrent),
-                             "hidden_size": int(hidden_size), "init_log_std": float(init_log_std),
-                             "separate_critic": bool(separate_critic), "normalize_vector": bool(normalize_vector),
-                             "distribution": str(distribution), "depth_prediction": depth_prediction,
-                             "layer_norm": bool(layer_norm), "mover_prediction": mover_prediction,
-                             "mover_columns": mover_columns, "privileged_critic": privileged_critic,
-                             "encoder": str(encoder)}
-        self.hp = {"n_steps": int(n_steps), "gamma": float(gamma), "entropy_coef": float(entropy_coef),
-                   "value_coef": float(value_coef), "max_grad_norm": float(max_grad_norm),
-                   "reward_scale": float(reward_scale), "lr_schedule": str(lr_schedule),
-                   "lr_final": float(lr_final), "gae_lambda": float(gae_lambda), "value_loss": str(value_loss),
-                   "depth_coef": float(depth_coef), "mean_reg": float(mean_reg),
-                   "mover_coef": float(mover_coef), "mover_columns_coef": float(mover_columns_coef),
-                   "weight_averaging": float(weight_averaging), "log_std_boost": float(log_std_boost),
-                   "log_std_boost_episodes": int(log_std_boost_episodes),
-                   "exploration_std": float(exploration_std),
-                   "exploration_std_final": None if exploration_std_final is None else float(exploration_std_final),
-                   "bptt_window": int(bptt_window), "seed": int(seed)}
-        self.n_workers, self.learning_rate, self.seed = int(n_workers), float(learning_rate), int(seed)
+        self.model_kwargs, self.hp = cfg.model_kwargs(), cfg.hp()
+        self.n_workers, self.learning_rate, self.seed = cfg.n_workers, cfg.learning_rate, cfg.seed
         self.curriculum = curriculum
-        self.level = level if curriculum is None else curriculum.level
-        self.eval_cfg = {"milestones": sorted(int(m) for m in eval_milestones), "episodes": int(eval_episodes),
-                         "level": eval_level, "seed_base": int(eval_seed_base)}
-        if not (isinstance(snapshot_every, int | np.integer) and snapshot_every >= 0):
-            raise ValueError(f"snapshot_every={snapshot_every!r} must be an integer >= 0 (0: no snapshots)")
-        self.checkpoint_every, self.log_window = int(checkpoint_every), int(log_window)
-        self.snapshot_every = int(snapshot_every)
+        self.level = cfg.level if curriculum is None else curriculum.level
+        self.eval_cfg = {"milestones": sorted(cfg.eval_milestones), "episodes": cfg.eval_episodes,
+                         "level": cfg.eval_level, "seed_base": cfg.eval_seed_base}
+        self.checkpoint_every, self.log_window, self.snapshot_every = \
+            cfg.checkpoint_every, cfg.log_window, cfg.snapshot_every
         torch.manual_seed(self.seed)
         self.model = ActorCritic(self.observation_space, self.action_space, **self.model_kwargs)
         self.model.share_memory()
         self.optimizer = SharedAdam(self.model.parameters(), lr=self.learning_rate)
         self.averaged: AveragedModel | None = None
-        if weight_averaging > 0:
-            self.averaged = AveragedModel(self.model, multi_avg_fn=get_ema_multi_avg_fn(float(weight_averaging)),
+        if cfg.weight_averaging > 0:
+            self.averaged = AveragedModel(self.model, multi_avg_fn=get_ema_multi_avg_fn(cfg.weight_averaging),
                                           use_buffers=True)
             self.averaged.share_memory()  # the evaluator process reads it
         self.num_timesteps, self.num_episodes, self.sessions = 0, 0, 0
@@ -437,12 +365,8 @@ class GRUA3C:
         writer.add_scalar("time/SPS", sps, step)
         for key in ("policy_loss", "value_loss", "entropy", "learning_rate"):
             writer.add_scalar(f"train/{key}", stats[key], step)
-        if self.model.depth_prediction:
-            writer.add_scalar("train/depth_loss", stats["depth_loss"], step)
-        if self.model.mover_prediction:
-            writer.add_scalar("train/mover_loss", stats["mover_loss"], step)
-        if self.model.mover_columns:
-            writer.add_scalar("train/mover_columns_loss", stats["mover_columns_loss"], step)
+        for head in self.model.aux_heads:  # plug-ins (heads.py)
+            writer.add_scalar(f"train/{head.stat}", stats[head.stat], step)
 
     # ------------------------------------------------------------------ inference
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):

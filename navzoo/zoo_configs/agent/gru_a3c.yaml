@@ -1,4 +1,4 @@
-# GRU-A3C (spec/quad_gru_a3c.md): asynchronous CPU workers, GRU(256) core, shared Adam
+# GRU-A3C (docs/papers/quad_gru_a3c.md): asynchronous CPU workers, GRU(256) core, shared Adam
 name: gru_a3c
 kind: a3c                 # trained by navzoo.zoo.train_a3c, not by SB3
 total_episodes: 5000
@@ -10,7 +10,7 @@ model:
   learning_rate: 0.0001
   lr_schedule: constant   # or linear: annealed to lr_final over the episode budget (Mnih et al. 2016: to 0)
   lr_final: 0.0           # where the linear schedule ends
-  entropy_coef: 0.001     # with reward_scale 0.01: 0.01 let the entropy bonus outgrow the policy gradient
+  entropy_coef: 0.001     # weight of the entropy bonus in the A3C loss
   value_coef: 0.5
   max_grad_norm: 40.0
   reward_scale: 0.01      # the critic learns returns / 100 (rewards of +-200)
@@ -33,7 +33,7 @@ model:
   weight_averaging: 0.0   # beta > 0: also evaluate an EMA of the weights, one step per episode (horizon ~1/(1-beta))
   mean_reg: 0.0           # > 0: penalty on the Gaussian mean's pre-tanh activation (SAC's 1e-3), against saturation
   log_std_boost: 0.0      # > 0: extra exploration log-std at the start, falling linearly to 0 at
-  log_std_boost_episodes: 0 # this episode (the learned log-std moves little by itself)
+  log_std_boost_episodes: 0 # this episode
   exploration_std: 0.0    # > 0: a fixed std replaces the learned one, falling linearly to
   exploration_std_final: null # this over the budget (null: constant); the learned log-std is unused
   bptt_window: 0          # k > 0: also back-propagate through the k steps before each rollout (same episode)
