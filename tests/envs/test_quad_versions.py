@@ -201,21 +201,21 @@ def _first_record(result: str, cell: str, index: int) -> tuple[dict, dict, int]:
     # trained and evaluated before the change: v0 reproduces it
     ("gru_a3c_cl_mpred", "results/quad_levels/quad_gru_a3c_cl_n20_f4_mreg_n10_ln_mpred__seed1.json", "level_4", 0,
      "QuadDepthAvoid-v0"),
-    # trained and evaluated after it, under the id v0: today's images, v1
+    # trained and evaluated after it (its stored id corrected from v0 to v1 on 2026-12-23)
     ("gru_a3c_cl_no_movers", "results/quad_levels_static/quad_gru_a3c_cl_n20_f4_mreg_n10_ln_static__seed4.json",
      "level_4", 8, "QuadDepthAvoid-v1"),
 ])
-def test_shipped_checkpoints_name_v0_and_their_results_say_which_version_made_them(checkpoint, result, cell, index,
-                                                                                    made_on):
+def test_shipped_checkpoints_name_the_version_that_made_their_results(checkpoint, result, cell, index, made_on):
     from navzoo.agents.a3c import GRUA3C
     from navzoo.agents.a3c.worker import make_env
     from navzoo.zoo.episodes import run_episodes
 
     path = ROOT / "checkpoints" / "quad" / checkpoint / "final_model.pt"
     agent = GRUA3C.load(path)
-    assert agent.env_spec["id"] == "QuadDepthAvoid-v0"  # loads and runs on the id it names
+    assert agent.env_spec["id"] == made_on  # loads and runs on the id it names
     env = make_env(agent.env_spec)
-    assert (env.unwrapped.config.near, env.unwrapped.config.mover_order) == (0.05, "after_image")
+    legacy = (env.unwrapped.config.near, env.unwrapped.config.mover_order) == (0.05, "after_image")
+    assert legacy == (made_on == "QuadDepthAvoid-v0")
     env.close()
     record, kwargs, seed = _first_record(result, cell, index)
     spec = {"kind": "a3c", "path": str(path)}

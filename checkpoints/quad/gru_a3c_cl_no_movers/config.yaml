@@ -5,7 +5,7 @@ resume: true
 torch_threads: 1
 curriculum: []
 env:
-  id: QuadDepthAvoid-v0
+  id: QuadDepthAvoid-v1
   n_envs: 2
   kwargs:
     level: 1
