@@ -39,13 +39,9 @@ def save_small_gif(frames: list[np.ndarray], path: Path, fps: float, colors: int
     return path
 
 
-def _nav_frames(n: int) -> list[np.ndarray]:
-    from navzoo.agents.classical import GapFollowingGoToGoal
-
-    env = gym.make("DynamicObstacleNav-v0", num_obstacles=8, obstacle_speed=0.5, render_mode="rgb_array",
-                   render_size=240)
-    agent = GapFollowingGoToGoal.from_env(env)
-    obs, _ = env.reset(seed=3)
+def _rollout(env, agent, seed: int, n: int) -> list[np.ndarray]:
+    """``n`` rendered frames of ``agent`` flying ``env`` from ``reset(seed)``, resetting on episode ends."""
+    obs, _ = env.reset(seed=seed)
     frames = [env.render()]
     while len(frames) < n:
         action, _ = agent.predict(obs, deterministic=True)
@@ -55,23 +51,21 @@ def _nav_frames(n: int) -> list[np.ndarray]:
             obs, _ = env.reset()
     env.close()
     return frames
+
+
+def _nav_frames(n: int) -> list[np.ndarray]:
+    from navzoo.agents.classical import GapFollowingGoToGoal
+
+    env = gym.make("DynamicObstacleNav-v0", num_obstacles=8, obstacle_speed=0.5, render_mode="rgb_array",
+                   render_size=240)
+    return _rollout(env, GapFollowingGoToGoal.from_env(env), 3, n)
 
 
 def _quad_frames(n: int) -> list[np.ndarray]:
     from navzoo.agents.classical import DepthReactiveController
 
     env = gym.make("QuadDepthAvoid-v1", level=2, render_mode="rgb_array", render_width=256, render_height=192)
-    agent = DepthReactiveController.from_env(env)
-    obs, _ = env.reset(seed=1)
-    frames = [env.render()]
-    while len(frames) < n:
-        action, _ = agent.predict(obs, deterministic=True)
-        obs, _, terminated, truncated, _ = env.step(action)
-        frames.append(env.render())
-        if terminated or truncated:
-            obs, _ = env.reset()
-    env.close()
-    return frames
+    return _rollout(env, DepthReactiveController.from_env(env), 1, n)
 
 
 def _gravity_frames(n: int) -> list[np.ndarray]:

@@ -118,3 +118,14 @@ def test_env_page_shows_a_config_table_with_every_key(env_id):
     table = hooks._config([f"{marker.group(1)}:{marker.group(2)}"])
     missing = [f.name for f in dataclasses.fields(config_cls) if f"`{f.name}`" not in table]
     assert not missing, f"{env_id}'s config table lacks {missing}"
+
+
+def test_every_env_id_has_a_preview_under_one_megabyte():
+    """The README's env table shows one preview per current id, made by docs/gen_media.py."""
+    import navzoo
+
+    previews = {p.stem: p for p in (DOCS / "assets" / "envs").glob("*.gif")}
+    assert set(previews) == set(navzoo.NAVZOO_IDS)
+    for env_id, path in previews.items():
+        assert 0 < path.stat().st_size < 2**20, f"{path.name} is {path.stat().st_size} bytes"
+        assert f"docs/assets/envs/{env_id}.gif" in (ROOT / "README.md").read_text()
