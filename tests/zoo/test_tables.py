@@ -65,6 +65,7 @@ def test_headline_pools_worlds_and_legacy_names(tmp_path):
     assert "| 0.50 [0.24, 0.76], 1 seed | - | - |" in no_movers
     default = next(line for line in lines if line.startswith("| default"))
     assert "| 0.80 [0.63, 0.90], 3 seeds (0.60 / 0.80 / 1.00) |" in default  # 24 of 30 pooled; per-seed finals
+    assert not any("mover-prediction" in line for line in lines)  # its row only when it has results
     out = quad.write(results)
     text = out.read_text()
     assert "| quad/gru_a3c_cl | 3 |" in text and "| quad/gru_a3c_cl_no_movers (no movers) | 1 |" in text

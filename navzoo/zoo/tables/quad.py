@@ -41,6 +41,9 @@ WORLDS = {  # headline table: world -> (GRU-A3C + CL, GRU-A3C, A3C)
         ("quad/gru_a3c_cl_no_movers", "quad/gru_a3c_no_movers", "quad/a3c_no_movers"),
     "default level 4, three movers (ours)": ("quad/gru_a3c_cl", "quad/gru_a3c", "quad/a3c"),
 }
+EXTRA_ROWS = {  # headline rows with a GRU-A3C + CL variant only
+    "default level 4, with the mover-prediction head (`quad/gru_a3c_cl_mpred`)": "quad/gru_a3c_cl_mpred",
+}
 
 
 def load_result(path: Path) -> dict:
@@ -145,6 +148,9 @@ def headline_table(groups: dict[str, list[dict]]) -> str:
             label = f"seeds {seeds[0]}-{seeds[-1]}" if contiguous else f"seeds {seeds}"
             lines.append(f"| {world.split(' (')[0]}, {label} (shared by the three columns) | " + " | ".join(
                 _headline_cell([r for r in groups.get(n, []) if r["seed"] in shared]) for n in names) + " |")
+    for label, name in EXTRA_ROWS.items():
+        if name in groups:
+            lines.append(f"| {label} | {_headline_cell(groups[name])} | - | - |")
     return "\n".join(lines)
 
 
