@@ -98,7 +98,6 @@ ENV_PAGES = {"DynamicObstacleNav-v0": "dynamic_obstacle_nav", "QuadDepthAvoid-v1
 def test_env_page_shows_a_config_table_with_every_key(env_id):
     """The page's config table is generated from describe() of the config the env really uses."""
     import dataclasses
-    import importlib.util
 
     import gymnasium as gym
 
@@ -112,10 +111,12 @@ def test_env_page_shows_a_config_table_with_every_key(env_id):
     page = (DOCS / "envs" / f"{ENV_PAGES[env_id]}.md").read_text()
     marker = re.search(r"<!-- config: ([\w.]+):(\w+) -->", page)
     assert marker and marker.group(2) == config_cls.__name__, f"{env_id}'s page has no config table of {config_cls}"
-    spec = importlib.util.spec_from_file_location("navzoo_docs_hooks", DOCS / "hooks.py")
-    hooks = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(hooks)
-    table = hooks._config([f"{marker.group(1)}:{marker.group(2)}"])
+    import importlib
+
+    from navzoo.core.config import describe
+
+    assert getattr(importlib.import_module(marker.group(1)), marker.group(2)) is config_cls
+    table = describe(config_cls)  # what docs/hooks.py puts in place of the marker
     missing = [f.name for f in dataclasses.fields(config_cls) if f"`{f.name}`" not in table]
     assert not missing, f"{env_id}'s config table lacks {missing}"
 
