@@ -39,6 +39,7 @@ def test_import_navzoo_and_the_nav_env_load_no_heavy_module():
 
 
 def test_version_and_module_entry_point():
+    """`python -m navzoo` (navzoo/__main__.py) is the navzoo command: --version, --help, a bad command."""
     import navzoo
 
     out = subprocess.run([sys.executable, "-m", "navzoo", "--version"], capture_output=True, text=True, timeout=60)

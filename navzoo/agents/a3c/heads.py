@@ -37,6 +37,8 @@ and Amato 2022). The actor never sees m.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+
 import numpy as np
 import torch
 from torch import nn
@@ -89,7 +91,7 @@ def mover_columns_loss(predicted: torch.Tensor, target) -> torch.Tensor:
     return (predicted - target).pow(2).sum()
 
 
-class AuxHead:
+class AuxHead(ABC):
     """An auxiliary head: ``option`` (its size; 0: off) and ``coef`` (its loss weight) name
     config fields, ``module`` the model attribute of its output layer, ``stat`` its loss in
     the worker's stats (``train/<stat>`` in TensorBoard), ``method`` the model's predict method."""
@@ -100,18 +102,18 @@ class AuxHead:
     stat: str
     method: str
 
+    @abstractmethod
     def build(self, size: int, layout, observation_space, in_features: int) -> nn.Module:
         """The output layer on (core output, action) of width ``in_features``; raises
         ``ValueError`` naming the option where the observation cannot provide its target."""
-        raise NotImplementedError
 
+    @abstractmethod
     def target(self, size: int, image: torch.Tensor | None, info: dict):
         """The target of the step that produced ``image`` (the next observation's) and ``info``."""
-        raise NotImplementedError
 
+    @abstractmethod
     def error(self, predicted: torch.Tensor, target) -> torch.Tensor:
         """The step's error of the prediction against the target (a scalar)."""
-        raise NotImplementedError
 
 
 class DepthPrediction(AuxHead):
