@@ -22,7 +22,7 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m ruff check navzoo hydra_plugins tests benchmarks experiments docs
 	$(VENV)/bin/lint-imports
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2  # two pytest workers (pytest-xdist) on the two cores
 
 lint: $(STAMP)
 	$(PY) -m ruff check navzoo hydra_plugins tests benchmarks experiments docs

@@ -19,7 +19,9 @@ rebuilds every file and compares it with the committed copy.
 from __future__ import annotations
 
 import argparse
+import os
 import re
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from navzoo.zoo.results import AVERAGED_SUFFIX, RESULTS_DIR
@@ -39,10 +41,27 @@ def is_research_variant(name: str) -> bool:
     return "/" not in name and name.removesuffix(AVERAGED_SUFFIX).startswith(_RESEARCH_PREFIXES)
 
 
-def _progress(items, desc: str):
+def _aggregate_rows(rows: dict[str, dict[str, list[dict]]], reps: int, progress: bool, workers: int
+                    ) -> dict[tuple[str, str], dict]:
+    """{(suite, row): aggregate} over ``workers`` processes (each interval seeds its own bootstrap,
+    so the figures do not depend on how the rows are shared out)."""
     from tqdm.auto import tqdm
 
-    return tqdm(items, desc=desc, unit="suite", leave=False)
+    jobs = [(suite, name, runs) for suite, experiments in rows.items() for name, runs in experiments.items()]
+    bar = tqdm(total=len(jobs), desc="leaderboard", unit="row", leave=False, disable=not progress)
+    out: dict[tuple[str, str], dict] = {}
+    if workers <= 1 or len(jobs) <= 1:
+        for suite, name, runs in jobs:
+            out[suite, name] = aggregate(runs, reps)
+            bar.update()
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(aggregate, runs, reps): (suite, name) for suite, name, runs in jobs}
+            for future in as_completed(futures):
+                out[futures[future]] = future.result()
+                bar.update()
+    bar.close()
+    return out
 
 
 def _nav_table(results_dir: Path, experiments: dict[str, list[dict]], aggs: dict[str, dict]) -> tuple[Path, str]:
@@ -77,10 +96,14 @@ def _performance(results_dir: Path) -> Path | None:
 HEADLINES = ("nav_risk", "quad", "attitude")
 
 
-def write_leaderboard(results_dir: str | Path = RESULTS_DIR, reps: int = 2000, progress: bool = True
-                      ) -> tuple[list[Path], dict[str, str]]:
-    """Write every generated file under ``results_dir``; returns (paths, {headline name: Markdown table})."""
+def write_leaderboard(results_dir: str | Path = RESULTS_DIR, reps: int = 2000, progress: bool = True,
+                      workers: int | None = None) -> tuple[list[Path], dict[str, str]]:
+    """Write every generated file under ``results_dir``; returns (paths, {headline name: Markdown table}).
+
+    ``workers``: processes for the bootstrap intervals (default: the usable cores, at most 4)."""
     results_dir = Path(results_dir)
+    if workers is None:
+        workers = min(4, len(os.sched_getaffinity(0)))
     suites = load_results(results_dir)
     if not suites:
         raise ValueError(f"no result files under {results_dir}/<suite>/*.json; run navzoo evaluate first")
@@ -92,12 +115,13 @@ def write_leaderboard(results_dir: str | Path = RESULTS_DIR, reps: int = 2000, p
              "show the mean with a bootstrap interval over episodes. Evaluation seeds are disjoint from training "
              "seeds. Rows are the canonical presets (`navzoo train experiment=<paper>/<row>`) and the classical "
              "baselines; the paper tables are in [tables/](tables/).", ""]
-    names = sorted(suites)
-    for suite in (_progress(names, "leaderboard") if progress else names):
-        experiments = {n: runs for n, runs in sorted(suites[suite].items()) if not is_research_variant(n)}
+    rows = {suite: {n: runs for n, runs in sorted(suites[suite].items()) if not is_research_variant(n)}
+            for suite in sorted(suites)}
+    aggregates = _aggregate_rows(rows, reps, progress, workers)
+    for suite, experiments in rows.items():
         if not experiments:
             continue
-        aggs = {name: aggregate(runs, reps) for name, runs in experiments.items()}
+        aggs = {name: aggregates[suite, name] for name in experiments}
         written.append(plot_suite(suite, aggs, results_dir / "plots" / f"{suite}_success.png"))
         lines += suite_section(suite, experiments, aggs, f"plots/{suite}_success.png")
         if suite == NAV_SUITE:
@@ -140,9 +164,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--results", default=str(RESULTS_DIR), help="results folder (default: results)")
     p.add_argument("--readme", default=None, help="also refill this README's generated table blocks")
     p.add_argument("--reps", type=int, default=2000, help="bootstrap repetitions")
+    p.add_argument("--workers", type=int, default=None, help="processes for the intervals (default: the cores)")
     args = p.parse_args(argv)
     try:
-        paths, headlines = write_leaderboard(args.results, args.reps)
+        paths, headlines = write_leaderboard(args.results, args.reps, workers=args.workers)
         if args.readme:
             update_readme(args.readme, headlines)
             paths.append(Path(args.readme))
