@@ -1,0 +1,150 @@
+"""Crash-safe file writes and sha256 sidecars for everything a run or a result persists.
+
+A write goes to a temporary file in the destination's folder, is flushed and fsynced, and
+then takes the destination's name with ``os.replace`` (atomic on POSIX within one file
+system); the folder is fsynced too, so the rename survives a power cut. A process killed at
+any point leaves either the old file or the new one, never a truncated one; an ``OSError``
+(a full disk, a quota) removes the temporary file and re-raises naming the destination.
+
+A *sidecar* ``<file>.sha256`` holds the file's sha256 in ``sha256sum`` format
+(``<hex>  <name>``), so ``sha256sum -c`` checks it too. ``verify_sidecar`` refuses a file
+whose digest differs (a bit flip, a tampered download) with ``ChecksumError`` naming it;
+a file without a sidecar is not checked. Written by hand because neither the standard
+library nor numpy offers an atomic replace with fsync of file and folder.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import tempfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import IO
+
+__all__ = ["atomic_write", "atomic_write_bytes", "atomic_write_text", "atomic_write_json", "atomic_save",
+           "sha256_file", "sidecar_path", "write_sidecar", "verify_sidecar", "ChecksumError"]
+
+SIDECAR_SUFFIX = ".sha256"
+
+
+class ChecksumError(ValueError):
+    """A file's sha256 differs from the one its sidecar records."""
+
+
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:  # some file systems do not open folders; the rename itself is still atomic
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def atomic_write(path: str | Path, mode: str = "wb") -> Iterator[IO]:
+    """Context manager: a file object whose content replaces ``path`` only when the block ends cleanly."""
+    if mode not in ("wb", "w"):
+        raise ValueError(f"mode={mode!r}: atomic writes are 'wb' or 'w'")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as f:
+            yield f
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException as exc:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        if isinstance(exc, OSError) and not isinstance(exc, FileNotFoundError | PermissionError):
+            raise OSError(exc.errno, f"could not write {path}: {exc.strerror or exc}") from exc
+        raise
+    _fsync_dir(path.parent)
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically; returns the path."""
+    with atomic_write(path, "wb") as f:
+        f.write(data)
+    return Path(path)
+
+
+def atomic_write_text(path: str | Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically; returns the path."""
+    with atomic_write(path, "w") as f:
+        f.write(text)
+    return Path(path)
+
+
+def atomic_write_json(path: str | Path, obj, indent: int | None = 2, end: str = "\n", **dumps_kwargs) -> Path:
+    """``json.dumps(obj)`` + ``end`` written to ``path`` atomically; returns the path."""
+    return atomic_write_text(path, json.dumps(obj, indent=indent, **dumps_kwargs) + end)
+
+
+def atomic_save(path: str | Path, writer: Callable[[IO], object], sidecar: bool = False) -> Path:
+    """``writer(file_object)`` into ``path`` atomically (``torch.save(obj, f)``, ``model.save(f)``, ...).
+
+    ``sidecar=True`` also writes ``<path>.sha256``: the old sidecar is removed first, so a
+    kill between the two writes leaves a file without a sidecar (unchecked), never a file
+    with a stale one.
+    """
+    path = Path(path)
+    if sidecar:
+        sidecar_path(path).unlink(missing_ok=True)
+    with atomic_write(path, "wb") as f:
+        writer(f)
+    if sidecar:
+        write_sidecar(path)
+    return path
+
+
+def sha256_file(path: str | Path, chunk: int = 1 << 20) -> str:
+    """Hex sha256 of a file's bytes."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        while block := f.read(chunk):
+            h.update(block)
+    return h.hexdigest()
+
+
+def sidecar_path(path: str | Path) -> Path:
+    """``<path>.sha256``."""
+    path = Path(path)
+    return path.with_name(path.name + SIDECAR_SUFFIX)
+
+
+def write_sidecar(path: str | Path) -> Path:
+    """Write ``<path>.sha256`` (``sha256sum`` format) for the file at ``path``; returns the sidecar's path."""
+    path = Path(path)
+    return atomic_write_text(sidecar_path(path), f"{sha256_file(path)}  {path.name}\n")
+
+
+def verify_sidecar(path: str | Path, required: bool = False) -> bool:
+    """Check ``path`` against its sidecar; True when checked, False when there is none (and not ``required``).
+
+    Raises ``ChecksumError`` naming the file on a mismatch, on an unreadable sidecar, or
+    (``required=True``) when the sidecar is missing.
+    """
+    path = Path(path)
+    side = sidecar_path(path)
+    if not side.is_file():
+        if required:
+            raise ChecksumError(f"{path} has no checksum file {side.name}; refusing to load it")
+        return False
+    fields = side.read_text(encoding="utf-8", errors="replace").split()
+    expected = fields[0].lower() if fields else ""
+    if len(expected) != 64 or any(c not in "0123456789abcdef" for c in expected):
+        raise ChecksumError(f"{side} is not a sha256 checksum file; refusing to load {path}")
+    actual = sha256_file(path)
+    if actual != expected:
+        raise ChecksumError(f"{path} does not match its checksum ({side.name}: sha256 {expected[:12]}..., "
+                            f"file: {actual[:12]}...): it is corrupt or was modified; refusing to load it")
+    return True
