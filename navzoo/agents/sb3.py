@@ -17,11 +17,10 @@ from omegaconf import DictConfig, OmegaConf
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.noise import NormalActionNoise
 
-__all__ = ["build_model", "load_model", "algorithm_class", "CheckpointError"]
+from navzoo.callbacks.checkpoint import save_sb3_model as save_model
+from navzoo.core.atomic import CheckpointError, verify_sidecar
 
-
-class CheckpointError(RuntimeError):
-    """A checkpoint file is missing, unreadable or does not fit the env."""
+__all__ = ["build_model", "load_model", "save_model", "algorithm_class", "CheckpointError"]
 
 
 def algorithm_class(agent_cfg: DictConfig | dict) -> type[BaseAlgorithm]:
@@ -44,13 +43,15 @@ def build_model(agent_cfg: DictConfig, env, seed: int, tensorboard_log: str | No
 
 
 def load_model(path: str | Path, algo: type[BaseAlgorithm], env=None, **kwargs) -> BaseAlgorithm:
-    """Load an SB3 zip; a missing or corrupt file raises ``CheckpointError`` naming it.
+    """Load an SB3 zip; a missing, corrupt or tampered file raises ``CheckpointError`` naming it.
 
+    A ``<path>.sha256`` sidecar (``save_model``, the shipped checkpoints) is checked first.
     When ``env`` is given its spaces must match the checkpoint's; a mismatch names the space.
     """
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"checkpoint {path} does not exist")
+    verify_sidecar(path)
     if not zipfile.is_zipfile(path):
         raise CheckpointError(f"checkpoint {path} is corrupt (not an SB3 zip archive)")
     try:

@@ -2,10 +2,10 @@
 attitude-estimate error."""
 
 from navzoo.callbacks.attitude import AttitudeMAECallback
-from navzoo.callbacks.checkpoint import RunCheckpointCallback, latest_checkpoint
+from navzoo.callbacks.checkpoint import RunCheckpointCallback, StopOnSignal, checkpoint_sets, latest_checkpoint
 from navzoo.callbacks.curriculum import CurriculumCallback, LevelCurriculum
 from navzoo.callbacks.metrics import EpisodeMetricsCallback
 from navzoo.callbacks.milestones import MilestoneEvalCallback
 
 __all__ = ["AttitudeMAECallback", "CurriculumCallback", "EpisodeMetricsCallback", "LevelCurriculum",
-           "MilestoneEvalCallback", "RunCheckpointCallback", "latest_checkpoint"]
+           "MilestoneEvalCallback", "RunCheckpointCallback", "StopOnSignal", "checkpoint_sets", "latest_checkpoint"]

@@ -23,6 +23,7 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
+from navzoo.core.atomic import atomic_write_json
 from navzoo.core.seeding import TRAINING_EVAL_SEED_BASE
 
 __all__ = ["MilestoneEvalCallback", "play_episodes"]
@@ -101,8 +102,7 @@ class MilestoneEvalCallback(BaseCallback):
                                  "at_step": int(self.num_timesteps), **result})
         self.logger.record("eval/milestone_success_rate", result["success_rate"])
         if self.log_path is not None:
-            self.log_path.parent.mkdir(parents=True, exist_ok=True)
-            self.log_path.write_text(json.dumps(self.evaluations, indent=2) + "\n")
+            atomic_write_json(self.log_path, self.evaluations)
 
     def _on_training_end(self) -> None:
         if self._env is not None:

@@ -6,6 +6,11 @@ system); the folder is fsynced too, so the rename survives a power cut. A proces
 any point leaves either the old file or the new one, never a truncated one; an ``OSError``
 (a full disk, a quota) removes the temporary file and re-raises naming the destination.
 
+``save_with_backup`` keeps the previous version of a fixed-name checkpoint as
+``<stem>.prev<suffix>``, and ``first_loadable`` walks a newest-first list of checkpoints to
+the newest one that loads, reporting each one it skipped and why: a run keeps what it had
+checkpointed even when its newest file was damaged after it was written.
+
 A *sidecar* ``<file>.sha256`` holds the file's sha256 in ``sha256sum`` format
 (``<hex>  <name>``), so ``sha256sum -c`` checks it too. ``verify_sidecar`` refuses a file
 whose digest differs (a bit flip, a tampered download) with ``ChecksumError`` naming it;
@@ -25,12 +30,17 @@ from pathlib import Path
 from typing import IO
 
 __all__ = ["atomic_write", "atomic_write_bytes", "atomic_write_text", "atomic_write_json", "atomic_save",
-           "sha256_file", "sidecar_path", "write_sidecar", "verify_sidecar", "ChecksumError"]
+           "save_with_backup", "backup_path", "first_loadable", "sha256_file", "sidecar_path", "write_sidecar",
+           "verify_sidecar", "CheckpointError", "ChecksumError"]
 
 SIDECAR_SUFFIX = ".sha256"
 
 
-class ChecksumError(ValueError):
+class CheckpointError(RuntimeError):
+    """A checkpoint file is missing, unreadable, damaged or does not fit the env."""
+
+
+class ChecksumError(CheckpointError):
     """A file's sha256 differs from the one its sidecar records."""
 
 
@@ -104,6 +114,53 @@ def atomic_save(path: str | Path, writer: Callable[[IO], object], sidecar: bool 
     if sidecar:
         write_sidecar(path)
     return path
+
+
+def backup_path(path: str | Path) -> Path:
+    """``<stem>.prev<suffix>``: where ``save_with_backup`` keeps the previous version of ``path``."""
+    path = Path(path)
+    return path.with_name(f"{path.stem}.prev{path.suffix}")
+
+
+def save_with_backup(path: str | Path, writer: Callable[[IO], object]) -> Path:
+    """``atomic_save(path, writer, sidecar=True)``, first moving the current file (and sidecar) to ``backup_path``.
+
+    The moves are ordered so that a kill between any two steps leaves at least one complete
+    checkpoint whose sidecar, if it has one, matches it.
+    """
+    path, prev = Path(path), backup_path(path)
+    if path.exists():
+        sidecar_path(prev).unlink(missing_ok=True)
+        os.replace(path, prev)
+        if sidecar_path(path).exists():
+            os.replace(sidecar_path(path), sidecar_path(prev))
+    return atomic_save(path, writer, sidecar=True)
+
+
+def first_loadable(candidates, load: Callable[[Path], object], log: Callable[[str], object] = print):
+    """(path, load(path)) for the first of ``candidates`` (newest first) that loads; (None, None) if none exist.
+
+    Missing paths are passed over silently; a path whose ``load`` raises is skipped with a
+    ``log`` line naming it and the reason. When files exist and none loads, raises the last
+    error, its message listing every file tried.
+    """
+    tried, last = [], None
+    for path in candidates:
+        path = Path(path)
+        if not path.exists():
+            continue
+        try:
+            return path, load(path)
+        except (KeyboardInterrupt, SystemExit):
+            raise
+        except Exception as exc:  # noqa: BLE001 (any failure to load means: try the one before it)
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            log(f"skipping checkpoint {path}: {reason}")
+            tried.append(path.name)
+            last = exc
+    if last is not None:
+        raise CheckpointError(f"no checkpoint loads (tried {', '.join(tried)}); last error: {last}") from last
+    return None, None
 
 
 def sha256_file(path: str | Path, chunk: int = 1 << 20) -> str:

@@ -5,13 +5,20 @@ SB3's losses and ``time/fps``, ``rollout/success_rate``, ``rollout/collision_rat
 ``rollout/timeout_rate``, ``charts/SPS``, ``eval/*``), ``checkpoints/`` (model, replay
 buffer, VecNormalize stats), ``final_model.zip``, ``eval.json``. A ``curriculum`` in the
 run config trains in stages, each on its own env keywords, with one model and replay
-buffer. Rerunning the same command resumes from the newest checkpoint (``resume=false``
-starts over); a finished run is left as it is. Ctrl-C writes a checkpoint before stopping.
+buffer. Rerunning the same command resumes from the newest checkpoint set that loads
+(walking back past a damaged one, saying which it skipped and why; ``resume=false`` starts
+over); a finished run is left as it is. SIGINT (Ctrl-C) and SIGTERM stop training at the next
+step, write a checkpoint set and exit with 128 + the signal number; the resumed run goes on
+with the step count, the curriculum stage, the replay buffer, the VecNormalize statistics and
+the global RNG states of that checkpoint (the training worlds restart their seeded sequence).
 """
 
 from __future__ import annotations
 
+import json
+import pickle
 import shutil
+import signal
 import sys
 import time
 from pathlib import Path
@@ -22,10 +29,13 @@ from stable_baselines3.common.callbacks import CallbackList, EvalCallback
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import VecNormalize
 
-from navzoo.agents.sb3 import algorithm_class, build_model, load_model
+from navzoo.agents.sb3 import algorithm_class, build_model, load_model, save_model
 from navzoo.agents.sb3_vec import make_sb3_vec_env
 from navzoo.callbacks import EpisodeMetricsCallback, MilestoneEvalCallback, RunCheckpointCallback, latest_checkpoint
+from navzoo.callbacks.checkpoint import StopOnSignal, checkpoint_sets, restore_rng_state, set_files
+from navzoo.core.atomic import CheckpointError, atomic_save, first_loadable, verify_sidecar
 from navzoo.core.seeding import CURRICULUM_SEED_STRIDE
+from navzoo.core.signals import StopRequest, stop_on_signals
 from navzoo.zoo.runs import final_evaluation, finished_result, run_dir_for, save_run_config
 
 __all__ = ["run_sb3_training", "curriculum_stages"]
@@ -66,20 +76,48 @@ def _final_eval(cfg: DictConfig, run_dir: Path, model_path: Path, vecnorm: Path 
     return final_evaluation(cfg, run_dir, spec, model_path)
 
 
-def _load_or_build(cfg: DictConfig, venv, ckpt: Path | None, done_steps: int, run_dir: Path):
-    """The model to train: resumed from ``ckpt`` (with replay buffer and VecNormalize stats) or fresh."""
-    if ckpt is None:
-        return build_model(cfg.agent, venv, int(cfg.seed), tensorboard_log=str(run_dir / "tb")), venv
-    ckpt_dir = ckpt.parent
-    if isinstance(venv, VecNormalize):
-        stats = ckpt_dir / f"vecnormalize_{done_steps}.pkl"
-        if stats.exists():
-            venv = VecNormalize.load(str(stats), venv.venv)
-    model = load_model(ckpt, algorithm_class(cfg.agent), env=venv, tensorboard_log=str(run_dir / "tb"))
-    buffer = ckpt_dir / "replay_buffer.pkl"
+def _load_set(cfg: DictConfig, ckpt_dir: Path, steps: int, run_dir: Path) -> dict:
+    """Load and check every file of the checkpoint set at ``steps`` (no env yet); raises on any damage."""
+    files = set_files(ckpt_dir, steps)
+    model = load_model(files["model"], algorithm_class(cfg.agent), env=None, tensorboard_log=str(run_dir / "tb"))
+    loaded = {"model": model, "steps": steps, "vecnormalize": None, "rng": None}
+    legacy_buffer = ckpt_dir / "replay_buffer.pkl"  # navzoo <= 0.2 kept one unnamed buffer
+    buffer = files["replay_buffer"] if files["replay_buffer"].exists() else legacy_buffer
     if isinstance(model, OffPolicyAlgorithm) and buffer.exists():
+        verify_sidecar(buffer)
         model.load_replay_buffer(buffer)
-    print(f"resuming {run_dir} from {ckpt.name} ({model.num_timesteps} steps)")
+    if bool(cfg.env.vec_normalize) and files["vecnormalize"].exists():
+        verify_sidecar(files["vecnormalize"])
+        with open(files["vecnormalize"], "rb") as f:
+            loaded["vecnormalize"] = pickle.load(f)
+    if files["rng"].exists():
+        loaded["rng"] = json.loads(files["rng"].read_text())
+    return loaded
+
+
+def _resume_point(cfg: DictConfig, ckpt_dir: Path, run_dir: Path) -> dict | None:
+    """The newest checkpoint set that loads (walking back past damaged ones, saying which), or None."""
+    sets = checkpoint_sets(ckpt_dir) if cfg.resume else []
+    try:
+        _, loaded = first_loadable([p for _, p in sets],
+                                   lambda p: _load_set(cfg, ckpt_dir, int(p.stem.split("_")[1]), run_dir),
+                                   log=lambda line: print(line, file=sys.stderr))
+    except CheckpointError as exc:
+        raise CheckpointError(f"cannot resume {run_dir}: {exc} (resume=false starts the run over)") from None
+    return loaded
+
+
+def _attach(loaded: dict, venv, run_dir: Path):
+    """The loaded model on ``venv`` (with the checkpoint's VecNormalize statistics); the RNG states restored."""
+    stats = loaded["vecnormalize"]
+    if stats is not None and isinstance(venv, VecNormalize):
+        stats.set_venv(venv.venv)
+        venv = stats
+    model = loaded["model"]
+    model.set_env(venv)
+    if loaded["rng"] is not None:
+        restore_rng_state(loaded["rng"])
+    print(f"resuming {run_dir} from model_{loaded['steps']}.zip ({model.num_timesteps} steps)")
     return model, venv
 
 
@@ -114,11 +152,15 @@ def run_sb3_training(cfg: DictConfig) -> dict:
 
     n_envs, seed = int(cfg.env.n_envs), int(cfg.seed)
     stages = curriculum_stages(cfg)
-    ckpt, done_steps = latest_checkpoint(ckpt_dir) if cfg.resume else (None, 0)
+    loaded = _resume_point(cfg, ckpt_dir, run_dir)
+    done_steps = loaded["steps"] if loaded else 0
     stage = next(k for k, (end, _) in enumerate(stages) if end > done_steps or k == len(stages) - 1)
-    venv = _make_env(cfg, n_envs, seed, stage_kwargs=stages[stage][1])
+    venv = _make_env(cfg, n_envs, seed + CURRICULUM_SEED_STRIDE * stage, stage_kwargs=stages[stage][1])
     eval_env = _make_env(cfg, 1, int(cfg.callbacks.eval_seed), evaluation=True)
-    model, venv = _load_or_build(cfg, venv, ckpt, done_steps, run_dir)
+    if loaded is None:
+        model = build_model(cfg.agent, venv, seed, tensorboard_log=str(run_dir / "tb"))
+    else:
+        model, venv = _attach(loaded, venv, run_dir)
 
     cb = cfg.callbacks
     checkpoints = RunCheckpointCallback(ckpt_dir, int(cb.checkpoint_freq), keep=int(cb.keep_checkpoints))
@@ -130,9 +172,10 @@ def run_sb3_training(cfg: DictConfig) -> dict:
     ]
     if cfg.agent.get("total_episodes") or cfg.agent.get("evaluation"):
         callbacks.append(_milestone_callback(cfg, run_dir))
-    callbacks = CallbackList(callbacks)
+    request = StopRequest()
+    callbacks = CallbackList([StopOnSignal(request), *callbacks])
     t0 = time.perf_counter()
-    fresh = ckpt is None
+    fresh = loaded is None
     for k in range(stage, len(stages)):
         end, kwargs = stages[k]
         if k > stage:  # next curriculum stage: same model and replay buffer, new worlds
@@ -148,20 +191,25 @@ def run_sb3_training(cfg: DictConfig) -> dict:
         if len(stages) > 1:
             print(f"curriculum stage {k + 1}/{len(stages)} until step {end}: {kwargs or 'experiment env'}")
         try:
-            model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=bool(cb.progress_bar),
-                        reset_num_timesteps=fresh, tb_log_name="train")
-        except KeyboardInterrupt:
+            with stop_on_signals(request):
+                model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=bool(cb.progress_bar),
+                            reset_num_timesteps=fresh, tb_log_name="train")
+        except KeyboardInterrupt:  # a second signal, or Ctrl-C outside learn's steps
+            request.signum = request.signum or signal.SIGINT
+        if request.requested:
             path = checkpoints.save_now()
-            print(f"\ninterrupted: checkpoint written to {path}; rerun the same command to resume", file=sys.stderr)
-            raise SystemExit(130) from None
+            print(f"\n{request.name or 'interrupted'}: checkpoint written to {path} at step {model.num_timesteps}; "
+                  "rerun the same command to resume", file=sys.stderr)
+            raise SystemExit(request.exit_code)
         fresh = False
     train_seconds = time.perf_counter() - t0
     checkpoints.save_now()
-    model.save(final_path)
+    save_model(model, final_path)
     vecnorm = None
     if isinstance(model.get_vec_normalize_env(), VecNormalize):
         vecnorm = run_dir / "vecnormalize.pkl"
-        model.get_vec_normalize_env().save(str(vecnorm))
+        normaliser = model.get_vec_normalize_env()
+        atomic_save(vecnorm, lambda f: pickle.dump(normaliser, f), sidecar=True)
     venv.close()
     eval_env.close()
     result = _final_eval(cfg, run_dir, final_path, vecnorm)
