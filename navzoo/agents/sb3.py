@@ -18,7 +18,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.noise import NormalActionNoise
 
 from navzoo.callbacks.checkpoint import save_sb3_model as save_model
-from navzoo.core.atomic import CheckpointError, verify_sidecar
+from navzoo.core.atomic import CheckpointError, verify_checksum
 
 __all__ = ["build_model", "load_model", "save_model", "algorithm_class", "CheckpointError"]
 
@@ -51,7 +51,7 @@ def load_model(path: str | Path, algo: type[BaseAlgorithm], env=None, **kwargs) 
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"checkpoint {path} does not exist")
-    verify_sidecar(path)
+    verify_checksum(path)
     if not zipfile.is_zipfile(path):
         raise CheckpointError(f"checkpoint {path} is corrupt (not an SB3 zip archive)")
     try:

@@ -12,9 +12,12 @@ the newest one that loads, reporting each one it skipped and why: a run keeps wh
 checkpointed even when its newest file was damaged after it was written.
 
 A *sidecar* ``<file>.sha256`` holds the file's sha256 in ``sha256sum`` format
-(``<hex>  <name>``), so ``sha256sum -c`` checks it too. ``verify_sidecar`` refuses a file
+(``<hex>  <name>``), so ``sha256sum -c`` checks it too. ``verify_checksum`` refuses a file
 whose digest differs (a bit flip, a tampered download) with ``ChecksumError`` naming it;
-a file without a sidecar is not checked. Written by hand because neither the standard
+a file without a sidecar is not checked. A *manifest* ``checkpoints.json`` lists the
+sha256 of the checkpoints shipped in and below its folder (``write_manifest``);
+``verify_checksum`` checks a file against it too, so a shipped checkpoint whose sidecar was
+deleted along with the tampering is still refused. Written by hand because neither the standard
 library nor numpy offers an atomic replace with fsync of file and folder.
 """
 
@@ -31,17 +34,18 @@ from typing import IO
 
 __all__ = ["atomic_write", "atomic_write_bytes", "atomic_write_text", "atomic_write_json", "atomic_save",
            "save_with_backup", "backup_path", "first_loadable", "sha256_file", "sidecar_path", "write_sidecar",
-           "verify_sidecar", "CheckpointError", "ChecksumError"]
+           "verify_checksum", "find_manifest", "write_manifest", "MANIFEST_NAME", "CheckpointError", "ChecksumError"]
 
 SIDECAR_SUFFIX = ".sha256"
+MANIFEST_NAME = "checkpoints.json"
 
 
 class CheckpointError(RuntimeError):
     """A checkpoint file is missing, unreadable, damaged or does not fit the env."""
 
 
-class ChecksumError(CheckpointError):
-    """A file's sha256 differs from the one its sidecar records."""
+class ChecksumError(CheckpointError, ValueError):
+    """A file's sha256 differs from the one its sidecar records (a ValueError too: a bad file is a bad input)."""
 
 
 def _fsync_dir(folder: Path) -> None:
@@ -184,18 +188,53 @@ def write_sidecar(path: str | Path) -> Path:
     return atomic_write_text(sidecar_path(path), f"{sha256_file(path)}  {path.name}\n")
 
 
-def verify_sidecar(path: str | Path, required: bool = False) -> bool:
-    """Check ``path`` against its sidecar; True when checked, False when there is none (and not ``required``).
+def find_manifest(path: str | Path) -> tuple[Path, str] | None:
+    """(manifest, key) of the nearest ``checkpoints.json`` in a folder above ``path`` that lists it, or None."""
+    path = Path(path).resolve()
+    for folder in path.parents:
+        manifest = folder / MANIFEST_NAME
+        if manifest.is_file():
+            key = path.relative_to(folder).as_posix()
+            try:
+                entries = json.loads(manifest.read_text(encoding="utf-8"))
+            except (OSError, ValueError) as exc:
+                raise ChecksumError(f"checksum manifest {manifest} does not parse ({exc}); refusing to load {path}") \
+                    from None
+            if key in entries.get("sha256", {}):
+                return manifest, key
+    return None
 
-    Raises ``ChecksumError`` naming the file on a mismatch, on an unreadable sidecar, or
-    (``required=True``) when the sidecar is missing.
+
+def write_manifest(folder: str | Path, paths) -> Path:
+    """Write ``<folder>/checkpoints.json``: the sha256 of each of ``paths`` (relative to ``folder``), sorted."""
+    folder = Path(folder)
+    entries = {Path(p).resolve().relative_to(folder.resolve()).as_posix(): sha256_file(p) for p in paths}
+    return atomic_write_json(folder / MANIFEST_NAME, {"sha256": dict(sorted(entries.items()))})
+
+
+def verify_checksum(path: str | Path, required: bool = False) -> bool:
+    """Check ``path`` against its sidecar and the manifest listing it; True when something checked it.
+
+    Raises ``ChecksumError`` naming the file on a mismatch with either, on an unreadable
+    sidecar or manifest, or (``required=True``) when neither lists the file. A file that
+    neither lists is loaded unchecked (a user's own checkpoint copied without its sidecar).
     """
     path = Path(path)
+    checked = False
+    listed = find_manifest(path)
+    if listed is not None:
+        manifest, key = listed
+        expected = json.loads(manifest.read_text(encoding="utf-8"))["sha256"][key]
+        actual = sha256_file(path)
+        if actual != expected:
+            raise ChecksumError(f"{path} does not match its entry in {manifest} (sha256 {expected[:12]}..., "
+                                f"file: {actual[:12]}...): it is corrupt or was modified; refusing to load it")
+        checked = True
     side = sidecar_path(path)
     if not side.is_file():
-        if required:
+        if required and not checked:
             raise ChecksumError(f"{path} has no checksum file {side.name}; refusing to load it")
-        return False
+        return checked
     fields = side.read_text(encoding="utf-8", errors="replace").split()
     expected = fields[0].lower() if fields else ""
     if len(expected) != 64 or any(c not in "0123456789abcdef" for c in expected):

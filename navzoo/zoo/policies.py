@@ -25,7 +25,7 @@ from navzoo.agents.classical import (
     GapFollowingGoToGoal,
 )
 from navzoo.agents.sb3 import CheckpointError, load_model
-from navzoo.core.atomic import verify_sidecar
+from navzoo.core.atomic import verify_checksum
 
 __all__ = ["make_policy", "POLICY_KINDS"]
 
@@ -47,7 +47,7 @@ class NormalisedPolicy:
     """An SB3 model trained under VecNormalize: observations are normalised with its saved statistics."""
 
     def __init__(self, model, vecnormalize_path: Path):
-        verify_sidecar(vecnormalize_path)  # a pickle: refuse one that is not the file training wrote
+        verify_checksum(vecnormalize_path)  # a pickle: refuse one that is not the file training wrote
         try:
             with open(vecnormalize_path, "rb") as fh:
                 stats = pickle.load(fh)

@@ -508,7 +508,7 @@ def test_ctrl_c_writes_a_checkpoint_and_exits(tmp_path):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode != 0 and f"KeyboardInterrupt: signal {int(signal.SIGINT)}" in err
-    payload = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
+    payload = torch.load(tmp_path / "checkpoint.pt", weights_only=True)
     assert payload["num_episodes"] > 0
 
 
@@ -882,7 +882,7 @@ def test_sigterm_stops_the_workers_too(tmp_path):
     proc.terminate()
     _, err = proc.communicate(timeout=60)
     assert f"KeyboardInterrupt: signal {int(signal.SIGTERM)}" in err
-    assert torch.load(tmp_path / "checkpoint.pt", weights_only=False)["num_episodes"] > 0
+    assert torch.load(tmp_path / "checkpoint.pt", weights_only=True)["num_episodes"] > 0
 
     def alive():
         return [c for c in children if subprocess.run(["kill", "-0", c], capture_output=True).returncode == 0]

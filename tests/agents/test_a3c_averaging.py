@@ -85,7 +85,7 @@ def test_snapshots_keep_the_weights_and_average_at_each_multiple(tmp_path):
     assert not torch.equal(_flat(second.model), _flat(agent.model))
     averaged = GRUA3C.load(snapshot_path(tmp_path, 8), env=env, averaged=True)
     assert not torch.equal(_flat(averaged.model), _flat(second.model))
-    assert torch.load(snapshot_path(tmp_path, 8), weights_only=False)["optimizer"] is None  # weights only: small
+    assert torch.load(snapshot_path(tmp_path, 8), weights_only=True)["optimizer"] is None  # weights only: small
     assert second.snapshot_every == 4  # the setting round-trips
 
 

@@ -44,7 +44,7 @@ def test_hp_and_model_kwargs_keep_the_saved_keys_and_order():
     assert set(HP_KEYS) | set(MODEL_KEYS) <= FIELDS
     assert set(MODEL_KEYS) == {f.name for f in dataclasses.fields(ModelConfig)}
     for path in sorted((ROOT / "checkpoints" / "quad").glob("*/final_model.pt")):
-        saved = torch.load(path, map_location="cpu", weights_only=False)["config"]
+        saved = torch.load(path, map_location="cpu", weights_only=True)["config"]
         assert set(saved["hp"]) <= set(HP_KEYS) and set(saved["model_kwargs"]) <= set(MODEL_KEYS), path
 
 

@@ -59,15 +59,17 @@ same ``log_dir`` continues from the newest checkpoint.
 
 from __future__ import annotations
 
-import json
+import pickle
 import queue as queue_mod
 import signal
+import sys
 import threading
 import time
 from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import torch
 import torch.multiprocessing as tmp
@@ -86,28 +88,21 @@ from navzoo.agents.a3c.worker import (
     worker_main,
 )
 from navzoo.callbacks.curriculum import LevelCurriculum
+from navzoo.core.atomic import (
+    atomic_save,
+    atomic_write_json,
+    backup_path,
+    first_loadable,
+    save_with_backup,
+    verify_checksum,
+)
+from navzoo.core.signals import StopRequest
 
 __all__ = ["GRUA3C", "A3C", "WorkerError", "AVERAGED_SUFFIX", "snapshot_path", "evaluate_checkpoint"]
 
 CHECKPOINT_NAME = "checkpoint.pt"
+CHECKPOINT_FORMAT = "navzoo-a3c/2"  # 2: plain data (spaces as space_summary), read with weights_only=True
 AVERAGED_SUFFIX = "_averaged"  # the experiment name of a run's weight average (evaluate --averaged, quad_table)
-
-
-class _StopRequest:
-    """SIGINT/SIGTERM handler that only records the signal; the trainer loop polls it.
-
-    Raising KeyboardInterrupt from the handler could land inside TensorBoard's writer or a
-    queue while they hold a lock, and the shutdown would then hang; polling keeps every
-    stop at a known point of the loop. A second signal raises at once.
-    """
-
-    def __init__(self):
-        self.signum: int | None = None
-
-    def __call__(self, signum, frame):
-        if self.signum is not None:
-            raise KeyboardInterrupt(f"signal {signum} (second)")
-        self.signum = signum
 
 
 class WorkerError(RuntimeError):
@@ -165,6 +160,7 @@ class GRUA3C:
             self.averaged.share_memory()  # the evaluator process reads it
         self.num_timesteps, self.num_episodes, self.sessions = 0, 0, 0
         self.evaluations: list[dict] = []
+        self.stop_signal: int | None = None  # the signal that stopped the last learn(), if one did
 
     # ------------------------------------------------------------------ training
     def learn(self, total_episodes: int | None = None, total_timesteps: int | None = None,
@@ -180,10 +176,12 @@ class GRUA3C:
         if (total_episodes is None) == (total_timesteps is None):
             raise ValueError("give exactly one of total_episodes and total_timesteps")
         log_dir = Path(log_dir) if log_dir is not None else None
-        if resume and log_dir is not None and (log_dir / CHECKPOINT_NAME).exists():
-            self._restore(log_dir / CHECKPOINT_NAME)
-            print(f"resuming from {log_dir / CHECKPOINT_NAME}: {self.num_episodes} episodes, "
-                  f"{self.num_timesteps} steps, level {self.level}")
+        if resume and log_dir is not None:
+            path, _ = first_loadable([log_dir / CHECKPOINT_NAME, backup_path(log_dir / CHECKPOINT_NAME)],
+                                     self._restore, log=lambda line: print(line, file=sys.stderr))
+            if path is not None:
+                print(f"resuming from {path}: {self.num_episodes} episodes, "
+                      f"{self.num_timesteps} steps, level {self.level}")
         if self._finished(total_episodes, total_timesteps):
             return self
         writer = None
@@ -218,7 +216,7 @@ class GRUA3C:
         t0, steps0 = time.perf_counter(), self.num_timesteps
         last_ckpt = last_snapshot = self.num_episodes
         interrupted = False
-        request = _StopRequest()
+        request = StopRequest()
         in_main = threading.current_thread() is threading.main_thread()
         previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)} if in_main else {}
         for sig in previous:  # Ctrl-C and `kill` both stop the workers and write a checkpoint
@@ -270,7 +268,7 @@ class GRUA3C:
                               include_optimizer=False)
                     last_snapshot = self.num_episodes
                 if log_dir is not None and self.num_episodes - last_ckpt >= self.checkpoint_every:
-                    self.save(log_dir / CHECKPOINT_NAME)
+                    self.save(log_dir / CHECKPOINT_NAME, keep_previous=True)
                     last_ckpt = self.num_episodes
                 if callback is not None and callback(stats) is False:
                     break
@@ -291,7 +289,7 @@ class GRUA3C:
             self._shutdown(procs + ([evaluator] if evaluator else []))
             bar.close()
             if log_dir is not None and (interrupted or self.num_episodes > 0):
-                self.save(log_dir / CHECKPOINT_NAME)
+                self.save(log_dir / CHECKPOINT_NAME, keep_previous=True)
                 if interrupted:
                     print(f"\ninterrupted: checkpoint written to {log_dir / CHECKPOINT_NAME}")
             if writer is not None:
@@ -299,6 +297,7 @@ class GRUA3C:
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
         if interrupted:
+            self.stop_signal = request.signum
             raise KeyboardInterrupt(f"signal {request.signum}")
         return self
 
@@ -326,7 +325,7 @@ class GRUA3C:
                 p.kill()
                 p.join()
 
-    def _drain_evaluator(self, evaluator, messages, writer, log_dir, request: _StopRequest) -> None:
+    def _drain_evaluator(self, evaluator, messages, writer, log_dir, request: StopRequest) -> None:
         """After training: let the evaluator finish the milestones already reached."""
         while evaluator is not None and evaluator.is_alive() and request.signum is None:
             try:
@@ -348,7 +347,7 @@ class GRUA3C:
             if "averaged" in result:
                 writer.add_scalar("eval/averaged_success_rate", result["averaged"]["success_rate"], result["milestone"])
         if log_dir is not None:
-            (Path(log_dir) / "evaluations.json").write_text(json.dumps(self.evaluations, indent=2) + "\n")
+            atomic_write_json(Path(log_dir) / "evaluations.json", self.evaluations)
 
     def _log(self, writer, stats: dict, window: dict, sps: float) -> None:
         step = self.num_timesteps
@@ -402,16 +401,22 @@ class GRUA3C:
                 "checkpoint_every": self.checkpoint_every, "log_window": self.log_window,
                 "snapshot_every": self.snapshot_every}
 
-    def save(self, path: str | Path, include_optimizer: bool = True) -> Path:
+    def save(self, path: str | Path, include_optimizer: bool = True, keep_previous: bool = False) -> Path:
         """Weights, optimizer state, counters, curriculum and evaluations in one torch file.
 
+        Plain data only (tensors, numbers, strings, lists, dicts; the spaces as
+        ``space_summary``), so ``load`` reads it with ``torch.load(weights_only=True)``;
+        written atomically with a sha256 sidecar (``navzoo.core.atomic``).
         ``include_optimizer=False`` leaves out the Adam moments (a third of the size): enough
         for ``predict`` and evaluation, and training from it restarts the moments.
+        ``keep_previous=True`` first moves the file there to ``<stem>.prev.pt`` (a resume falls
+        back to it when the newest one is damaged).
         """
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         payload = {
-            "config": self._config(), "observation_space": self.observation_space, "action_space": self.action_space,
+            "format": CHECKPOINT_FORMAT,
+            "config": self._config(), "spaces": {"observation": space_summary(self.observation_space),
+                                                 "action": space_summary(self.action_space)},
             "model": self.model.state_dict(), "optimizer": self.optimizer.state_dict() if include_optimizer else None,
             "num_timesteps": self.num_timesteps, "num_episodes": self.num_episodes, "sessions": self.sessions,
             "level": self.level, "curriculum": self.curriculum.state_dict() if self.curriculum else None,
@@ -422,13 +427,12 @@ class GRUA3C:
             "evaluations": self.evaluations,
             "averaged": None if self.averaged is None else self.averaged.state_dict(),
         }
-        tmp_path = path.with_suffix(path.suffix + ".tmp")
-        torch.save(payload, tmp_path)
-        tmp_path.replace(path)
-        return path
+        write = (lambda f: torch.save(payload, f))
+        return save_with_backup(path, write) if keep_previous else atomic_save(path, write, sidecar=True)
 
     def _restore(self, path: Path) -> None:
         payload = _read(path)
+        _check_spaces(path, payload, self.observation_space, self.action_space)
         self.model.load_state_dict(payload["model"])
         if payload.get("optimizer") is not None:
             self.optimizer.load_state_dict(payload["optimizer"])
@@ -486,15 +490,56 @@ def evaluate_checkpoint(path: str | Path, averaged: bool, episodes: int, seed_ba
     return {k: result[k] for k in ("success_rate", "return", "length", "successes")}
 
 
+def space_summary(space) -> dict:
+    """A Gymnasium space as plain data: ``{"type", "shape", "dtype"}`` (Box, Discrete), nested for Dict."""
+    if isinstance(space, gym.spaces.Dict):
+        return {"type": "Dict", "spaces": {k: space_summary(v) for k, v in space.spaces.items()}}
+    return {"type": type(space).__name__, "shape": [int(n) for n in (space.shape or ())],
+            "dtype": None if space.dtype is None else str(space.dtype)}
+
+
+def _check_spaces(path: Path, payload: dict, observation_space, action_space) -> None:
+    from navzoo.agents.sb3 import CheckpointError
+
+    saved = payload.get("spaces")
+    if saved is None:  # a legacy checkpoint: its spaces were unpickled
+        saved = {"observation": space_summary(payload["observation_space"]),
+                 "action": space_summary(payload["action_space"])}
+    for name, space in (("observation", observation_space), ("action", action_space)):
+        if saved[name] != space_summary(space):
+            raise CheckpointError(f"checkpoint {path} was trained on the {name} space {saved[name]}, "
+                                  f"but the env has {space_summary(space)}")
+
+
 def _read(path: Path) -> dict:
+    """The checkpoint's payload, read with ``torch.load(weights_only=True)`` after its sidecar check.
+
+    Checkpoints of navzoo <= 0.2 hold pickled Gymnasium spaces: they load with exactly the
+    five globals those need allowed (``LEGACY_GLOBALS``), still under ``weights_only=True``.
+    """
     from navzoo.agents.sb3 import CheckpointError
 
     if not path.is_file():
         raise CheckpointError(f"checkpoint {path} does not exist")
+    verify_checksum(path)
     try:
-        return torch.load(path, map_location="cpu", weights_only=False)
+        with torch.serialization.safe_globals(_legacy_globals()):
+            return torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError as exc:
+        refused = next((line.strip() for line in str(exc).splitlines() if "got" in line), "")
+        raise CheckpointError(f"checkpoint {path} holds pickled Python objects that a safe load refuses ({refused}); "
+                              f"only tensors and plain data are read") from None
     except Exception as exc:
-        raise CheckpointError(f"checkpoint {path} could not be loaded: {type(exc).__name__}: {exc}") from exc
+        raise CheckpointError(f"checkpoint {path} could not be loaded: {type(exc).__name__}: "
+                              f"{str(exc).splitlines()[0] if str(exc) else ''}") from exc
+
+
+def _legacy_globals() -> list:
+    """What a navzoo <= 0.2 A3C checkpoint needs unpickled: its two spaces (Box, Dict) and their arrays."""
+    from numpy._core.multiarray import _reconstruct
+
+    return [_reconstruct, np.ndarray, np.dtype, gym.spaces.Box, gym.spaces.Dict,
+            *{type(np.dtype(t)) for t in ("bool", "uint8", "float32", "float64", "int64")}]
 
 
 class A3C(GRUA3C):

@@ -56,6 +56,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from navzoo.core.atomic import atomic_save, verify_checksum
 from navzoo.estimators.attitude.augment import to_tensor
 
 __all__ = [
@@ -434,7 +435,8 @@ def _check_extra(obj, where="extra"):
 
 
 def save_checkpoint(path, model: GravityNet, extra: dict | None = None) -> None:
-    """Save ``{"format", "version", "config", "state_dict", "extra"}`` with ``torch.save``.
+    """Save ``{"format", "version", "config", "state_dict", "extra"}`` with ``torch.save``, atomically,
+    with a sha256 sidecar ``<path>.sha256`` (``navzoo.core.atomic``).
 
     ``extra`` (e.g. ``{"cov_scale": s, "fov_deg": 70.0, "reject_threshold": t}``) must hold plain
     Python values or tensors so that :func:`load_checkpoint` can use ``weights_only=True``.
@@ -448,20 +450,18 @@ def save_checkpoint(path, model: GravityNet, extra: dict | None = None) -> None:
     state = {k: v.detach().cpu() for k, v in model.state_dict().items()}
     ckpt = {"format": _CKPT_FORMAT, "version": _CKPT_VERSION, "config": dict(model.config),
             "state_dict": state, "extra": extra}
-    parent = os.path.dirname(os.fspath(path))
-    if parent:
-        os.makedirs(parent, exist_ok=True)
-    torch.save(ckpt, path)
+    atomic_save(path, lambda f: torch.save(ckpt, f), sidecar=True)
 
 
 def load_checkpoint(path, map_location="cpu") -> tuple[GravityNet, dict]:
     """Load a :func:`save_checkpoint` file -> ``(model in eval mode, extra)``.
 
     Raises ``FileNotFoundError`` for a missing file and ``ValueError`` naming the file for a
-    corrupt, truncated or foreign one.
+    corrupt, truncated, tampered (its sha256 sidecar differs: ``ChecksumError``) or foreign one.
     """
     if not os.path.exists(path):
         raise FileNotFoundError(f"gravity-net checkpoint not found: {path}")
+    verify_checksum(path)
     try:
         ckpt = torch.load(path, map_location=map_location, weights_only=True)
     except Exception as e:  # torch raises RuntimeError / UnpicklingError / EOFError ... for bad files

@@ -1,13 +1,16 @@
 """The A3C-family trainer of ``navzoo train`` (agent configs with ``kind: a3c``).
 
 Run folder as for SB3 runs: ``config.yaml``, ``tb/``, ``checkpoint.pt`` (every
-``checkpoint_every`` episodes, at the end and on Ctrl-C), ``evaluations.json`` (the
-evaluator's milestone results), ``final_model.pt`` and ``eval.json`` (final evaluation on
-the training env). Rerunning resumes from ``checkpoint.pt`` unless ``resume=false``.
+``checkpoint_every`` episodes, at the end and on SIGINT / SIGTERM; the one before it kept as
+``checkpoint.prev.pt``; each with a sha256 sidecar), ``evaluations.json`` (the evaluator's
+milestone results), ``final_model.pt`` and ``eval.json`` (final evaluation on the training
+env). Rerunning resumes from ``checkpoint.pt``, or from ``checkpoint.prev.pt`` when the
+newest one is damaged, unless ``resume=false``. A stop signal exits with 128 + its number.
 """
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
 
@@ -16,6 +19,7 @@ from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
 
 from navzoo.callbacks.curriculum import LevelCurriculum
+from navzoo.core.atomic import sidecar_path
 from navzoo.zoo.runs import final_evaluation, finished_result, run_dir_for, save_run_config
 
 __all__ = ["run_a3c_training", "build_a3c_agent"]
@@ -45,8 +49,9 @@ def run_a3c_training(cfg: DictConfig) -> dict:
     final_path = run_dir / "final_model.pt"
     total = int(cfg.agent.total_episodes)
     if not cfg.resume:
-        for name in ("checkpoint.pt", "final_model.pt", "eval.json", "evaluations.json"):
+        for name in ("checkpoint.pt", "checkpoint.prev.pt", "final_model.pt", "eval.json", "evaluations.json"):
             (run_dir / name).unlink(missing_ok=True)
+            sidecar_path(run_dir / name).unlink(missing_ok=True)
     done = finished_result(cfg, run_dir, final_path.exists())
     if done is not None:
         return done
@@ -57,8 +62,10 @@ def run_a3c_training(cfg: DictConfig) -> dict:
         agent.learn(total_episodes=total, log_dir=run_dir, progress_bar=bool(cfg.callbacks.progress_bar),
                     resume=bool(cfg.resume))
     except KeyboardInterrupt:
-        print("rerun the same command to resume", file=sys.stderr)
-        raise SystemExit(130) from None
+        signum = agent.stop_signal or signal.SIGINT
+        print(f"{signal.Signals(signum).name}: checkpoint written to {run_dir / 'checkpoint.pt'} after "
+              f"{agent.num_episodes} episodes; rerun the same command to resume", file=sys.stderr)
+        raise SystemExit(128 + int(signum)) from None
     seconds = time.perf_counter() - t0
     agent.save(final_path)
     result = final_evaluation(cfg, run_dir, {"kind": "a3c", "path": str(final_path)}, final_path)

@@ -33,7 +33,7 @@ from navzoo.agents.sb3 import algorithm_class, build_model, load_model, save_mod
 from navzoo.agents.sb3_vec import make_sb3_vec_env
 from navzoo.callbacks import EpisodeMetricsCallback, MilestoneEvalCallback, RunCheckpointCallback, latest_checkpoint
 from navzoo.callbacks.checkpoint import StopOnSignal, checkpoint_sets, restore_rng_state, set_files
-from navzoo.core.atomic import CheckpointError, atomic_save, first_loadable, verify_sidecar
+from navzoo.core.atomic import CheckpointError, atomic_save, first_loadable, verify_checksum
 from navzoo.core.seeding import CURRICULUM_SEED_STRIDE
 from navzoo.core.signals import StopRequest, stop_on_signals
 from navzoo.zoo.runs import final_evaluation, finished_result, run_dir_for, save_run_config
@@ -84,10 +84,10 @@ def _load_set(cfg: DictConfig, ckpt_dir: Path, steps: int, run_dir: Path) -> dic
     legacy_buffer = ckpt_dir / "replay_buffer.pkl"  # navzoo <= 0.2 kept one unnamed buffer
     buffer = files["replay_buffer"] if files["replay_buffer"].exists() else legacy_buffer
     if isinstance(model, OffPolicyAlgorithm) and buffer.exists():
-        verify_sidecar(buffer)
+        verify_checksum(buffer)
         model.load_replay_buffer(buffer)
     if bool(cfg.env.vec_normalize) and files["vecnormalize"].exists():
-        verify_sidecar(files["vecnormalize"])
+        verify_checksum(files["vecnormalize"])
         with open(files["vecnormalize"], "rb") as f:
             loaded["vecnormalize"] = pickle.load(f)
     if files["rng"].exists():

@@ -5,8 +5,12 @@ docs/papers/attitude.md, "Network (MLE)"). The datasets come from GravityFromIma
 mode (``navzoo dataset gravity``) and are written on first use under ``data_root`` with the
 split seeds of the config (train 0, validation 1, test 2: disjoint towns and poses).
 Training: Adam, the head's loss (NLL of the label under N(mu, L L^T), or MSE), the spec's
-augmentation on the fly, TensorBoard scalars per epoch, a checkpoint per epoch (rerunning
-resumes).
+augmentation on the fly, TensorBoard scalars per epoch, a checkpoint per epoch
+(``checkpoint.pt``, the one before kept as ``checkpoint.prev.pt``, both atomic with sha256
+sidecars and read back with ``weights_only=True``). Rerunning resumes, from the previous
+checkpoint when the newest is damaged. SIGINT / SIGTERM stop between two batches: the
+checkpoint then also holds the epoch's sample order and losses so far, and the resumed run
+goes on from that batch with the same generator states, as if never stopped.
 
 After training, on the **validation** split only:
 - the residual variance (the fixed R of the regression head in the EKF), and for the MLE
@@ -23,6 +27,7 @@ mean training label, spec: 15.3 / 14.8 deg).
 from __future__ import annotations
 
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -31,6 +36,15 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
+from navzoo.core.atomic import (
+    CheckpointError,
+    backup_path,
+    first_loadable,
+    save_with_backup,
+    sidecar_path,
+    verify_checksum,
+)
+from navzoo.core.signals import stop_on_signals
 from navzoo.zoo.runs import finished_result, run_dir_for, save_run_config, write_eval
 
 __all__ = ["run_gravity_training", "ensure_split", "attitude_mae", "residual_variance"]
@@ -99,6 +113,20 @@ def _evaluate(model, data: dict, threshold: float | None) -> dict:
     return out
 
 
+def _read_training_state(path: Path) -> dict:
+    """A training checkpoint, read safely (``weights_only=True``) after its sidecar check."""
+    verify_checksum(path)
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:
+        raise CheckpointError(f"checkpoint {path} could not be loaded: {type(exc).__name__}: "
+                              f"{str(exc).splitlines()[0] if str(exc) else ''}") from exc
+    missing = {"model", "opt", "sched", "rng", "torch_rng", "epoch"} - set(state if isinstance(state, dict) else ())
+    if missing:
+        raise CheckpointError(f"checkpoint {path} lacks {sorted(missing)}")
+    return state
+
+
 def run_gravity_training(cfg: DictConfig) -> dict:
     """Train (or resume) a gravity-CNN run; returns the test evaluation written to ``eval.json``."""
     from torch.utils.tensorboard import SummaryWriter
@@ -120,8 +148,9 @@ def run_gravity_training(cfg: DictConfig) -> dict:
     if done is not None:
         return done
     if not cfg.resume:
-        for p in (final_path, ckpt_path, run_dir / "eval.json"):
+        for p in (final_path, ckpt_path, backup_path(ckpt_path), run_dir / "eval.json"):
             p.unlink(missing_ok=True)
+            sidecar_path(p).unlink(missing_ok=True)
     save_run_config(cfg, run_dir)
     seed = int(cfg.seed)
     torch.manual_seed(seed)
@@ -133,55 +162,77 @@ def run_gravity_training(cfg: DictConfig) -> dict:
     opt = torch.optim.Adam(model.parameters(), lr=float(agent.learning_rate), weight_decay=float(agent.weight_decay))
     epochs, batch = int(agent.epochs), int(agent.batch_size)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=epochs)
-    start = 0
-    if ckpt_path.exists() and cfg.resume:
-        state = torch.load(ckpt_path, map_location="cpu", weights_only=False)
-        model.load_state_dict(state["model"])
-        opt.load_state_dict(state["opt"])
-        sched.load_state_dict(state["sched"])
-        rng.bit_generator.state = state["rng"]
-        torch.set_rng_state(state["torch_rng"])
-        start = int(state["epoch"])
-        print(f"resuming {run_dir} at epoch {start}")
+    start, resume_at, order, losses = 0, 0, None, []
+    if cfg.resume:
+        found, state = first_loadable([ckpt_path, backup_path(ckpt_path)], _read_training_state,
+                                      log=lambda line: print(line, file=sys.stderr))
+        if found is not None:
+            model.load_state_dict(state["model"])
+            opt.load_state_dict(state["opt"])
+            sched.load_state_dict(state["sched"])
+            rng.bit_generator.state = state["rng"]
+            torch.set_rng_state(state["torch_rng"])
+            start, resume_at = int(state["epoch"]), int(state.get("batch_start", 0))
+            if resume_at:  # stopped mid-epoch: the epoch's order and losses so far
+                order, losses = state["order"].numpy(), list(state["losses"])
+            print(f"resuming {run_dir} from {found.name} at epoch {start + 1}" +
+                  (f", sample {resume_at}" if resume_at else ""))
     aug = OmegaConf.to_container(agent.augmentation, resolve=True)
     writer = SummaryWriter(str(run_dir / "tb"))
     t0 = time.perf_counter()
     n = len(train["images"])
-    for epoch in range(start, epochs):
-        model.train()
-        order = rng.permutation(n)
-        losses = []
-        bar = tqdm(range(0, n, batch), desc=f"{cfg.name} epoch {epoch + 1}/{epochs}", unit="batch",
-                   disable=not bool(cfg.callbacks.progress_bar), leave=False)
-        for i in bar:
-            idx = order[i:i + batch]
-            x, y = _augmented_batch(train["images"][idx], train["gravity"][idx], rng, aug)
-            loss = model.loss(x, y)
-            opt.zero_grad(set_to_none=True)
-            loss.backward()
-            for group in model.clip_groups():
-                torch.nn.utils.clip_grad_norm_(group, float(agent.max_grad_norm))
-            opt.step()
-            losses.append(loss.item())
-        sched.step()
-        model.eval()
-        with torch.no_grad():
-            from navzoo.estimators.attitude.augment import to_tensor
 
-            val_loss = float(model.loss(to_tensor(val["images"]), torch.as_tensor(val["gravity"])))
-        v = _evaluate(model, val, None)
-        step = epoch + 1
-        writer.add_scalar("train/loss", float(np.mean(losses)), step)
-        writer.add_scalar("val/loss", val_loss, step)
-        writer.add_scalar("val/mae_roll_deg", v["mae_roll"], step)
-        writer.add_scalar("val/mae_pitch_deg", v["mae_pitch"], step)
-        writer.add_scalar("train/lr", opt.param_groups[0]["lr"], step)
-        writer.flush()
-        print(f"{cfg.name} epoch {step}/{epochs}: train loss {np.mean(losses):.4f}, val loss {val_loss:.4f}, "
-              f"val MAE roll {v['mae_roll']:.2f} pitch {v['mae_pitch']:.2f} deg "
-              f"({time.perf_counter() - t0:.0f} s)", flush=True)
-        torch.save({"model": model.state_dict(), "opt": opt.state_dict(), "sched": sched.state_dict(),
-                    "rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "epoch": step}, ckpt_path)
+    def checkpoint(epoch: int, batch_start: int = 0) -> None:
+        state = {"model": model.state_dict(), "opt": opt.state_dict(), "sched": sched.state_dict(),
+                 "rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "epoch": epoch,
+                 "batch_start": batch_start}
+        if batch_start:
+            state |= {"order": torch.as_tensor(order), "losses": [float(v) for v in losses]}
+        save_with_backup(ckpt_path, lambda f: torch.save(state, f))
+
+    with stop_on_signals() as request:
+        for epoch in range(start, epochs):
+            model.train()
+            if not resume_at:
+                order, losses = rng.permutation(n), []
+            bar = tqdm(range(resume_at, n, batch), desc=f"{cfg.name} epoch {epoch + 1}/{epochs}", unit="batch",
+                       disable=not bool(cfg.callbacks.progress_bar), leave=False)
+            resume_at = 0
+            for i in bar:
+                if request.requested:  # between batches: the epoch goes on from sample i after a resume
+                    bar.close()
+                    checkpoint(epoch, i)
+                    writer.close()
+                    print(f"{request.name}: checkpoint written to {ckpt_path} at epoch {epoch + 1}, sample {i}; "
+                          "rerun the same command to resume", file=sys.stderr)
+                    raise SystemExit(request.exit_code)
+                idx = order[i:i + batch]
+                x, y = _augmented_batch(train["images"][idx], train["gravity"][idx], rng, aug)
+                loss = model.loss(x, y)
+                opt.zero_grad(set_to_none=True)
+                loss.backward()
+                for group in model.clip_groups():
+                    torch.nn.utils.clip_grad_norm_(group, float(agent.max_grad_norm))
+                opt.step()
+                losses.append(loss.item())
+            sched.step()
+            model.eval()
+            with torch.no_grad():
+                from navzoo.estimators.attitude.augment import to_tensor
+
+                val_loss = float(model.loss(to_tensor(val["images"]), torch.as_tensor(val["gravity"])))
+            v = _evaluate(model, val, None)
+            step = epoch + 1
+            writer.add_scalar("train/loss", float(np.mean(losses)), step)
+            writer.add_scalar("val/loss", val_loss, step)
+            writer.add_scalar("val/mae_roll_deg", v["mae_roll"], step)
+            writer.add_scalar("val/mae_pitch_deg", v["mae_pitch"], step)
+            writer.add_scalar("train/lr", opt.param_groups[0]["lr"], step)
+            writer.flush()
+            print(f"{cfg.name} epoch {step}/{epochs}: train loss {np.mean(losses):.4f}, val loss {val_loss:.4f}, "
+                  f"val MAE roll {v['mae_roll']:.2f} pitch {v['mae_pitch']:.2f} deg "
+                  f"({time.perf_counter() - t0:.0f} s)", flush=True)
+            checkpoint(step)
     writer.close()
     train_seconds = time.perf_counter() - t0
 
