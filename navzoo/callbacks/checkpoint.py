@@ -19,6 +19,7 @@ and statistics under names a resume cannot pair with their model.
 from __future__ import annotations
 
 import io
+import json
 import pickle
 import random
 import re
@@ -29,7 +30,7 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
-from navzoo.core.atomic import atomic_save, atomic_write_json, sidecar_path
+from navzoo.core.atomic import atomic_save, remove_stale_temporaries, sidecar_path
 from navzoo.core.signals import StopRequest
 
 __all__ = ["RunCheckpointCallback", "StopOnSignal", "latest_checkpoint", "checkpoint_sets", "set_files",
@@ -105,6 +106,7 @@ class RunCheckpointCallback(BaseCallback):
 
     def _init_callback(self) -> None:
         self.directory.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(self.directory)  # left by a run killed in the middle of a write
         self._last = self.num_timesteps
 
     def _on_step(self) -> bool:
@@ -123,7 +125,8 @@ class RunCheckpointCallback(BaseCallback):
         normaliser = self.model.get_vec_normalize_env()
         if normaliser is not None:
             atomic_save(files["vecnormalize"], lambda f: pickle.dump(normaliser, f), sidecar=True)
-        atomic_write_json(files["rng"], rng_state(), indent=None)
+        rng = json.dumps(rng_state()).encode()
+        atomic_save(files["rng"], lambda f: f.write(rng), sidecar=True)
         save_sb3_model(self.model, files["model"])  # last: a model file means a complete set
         self._prune()
         return files["model"]

@@ -34,7 +34,8 @@ from typing import IO
 
 __all__ = ["atomic_write", "atomic_write_bytes", "atomic_write_text", "atomic_write_json", "atomic_save",
            "save_with_backup", "backup_path", "first_loadable", "sha256_file", "sidecar_path", "write_sidecar",
-           "verify_checksum", "find_manifest", "write_manifest", "MANIFEST_NAME", "CheckpointError", "ChecksumError"]
+           "verify_checksum", "find_manifest", "write_manifest", "remove_stale_temporaries",
+           "MANIFEST_NAME", "CheckpointError", "ChecksumError"]
 
 SIDECAR_SUFFIX = ".sha256"
 MANIFEST_NAME = "checkpoints.json"
@@ -82,6 +83,17 @@ def atomic_write(path: str | Path, mode: str = "wb") -> Iterator[IO]:
             raise OSError(exc.errno, f"could not write {path}: {exc.strerror or exc}") from exc
         raise
     _fsync_dir(path.parent)
+
+
+def remove_stale_temporaries(folder: str | Path) -> list[Path]:
+    """Delete the temporary files ``atomic_write`` left in ``folder`` when a process died mid-write.
+
+    Only for a folder no other process is writing to (a run's own folder at its start).
+    """
+    stale = [p for p in Path(folder).glob(".*.tmp") if p.is_file()]
+    for p in stale:
+        p.unlink(missing_ok=True)
+    return stale
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> Path:

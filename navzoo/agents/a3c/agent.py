@@ -93,6 +93,7 @@ from navzoo.core.atomic import (
     atomic_write_json,
     backup_path,
     first_loadable,
+    remove_stale_temporaries,
     save_with_backup,
     verify_checksum,
 )
@@ -177,11 +178,12 @@ class GRUA3C:
             raise ValueError("give exactly one of total_episodes and total_timesteps")
         log_dir = Path(log_dir) if log_dir is not None else None
         if resume and log_dir is not None:
-            path, _ = first_loadable([log_dir / CHECKPOINT_NAME, backup_path(log_dir / CHECKPOINT_NAME)],
-                                     self._restore, log=lambda line: print(line, file=sys.stderr))
+            path = self.restore_latest(log_dir)
             if path is not None:
                 print(f"resuming from {path}: {self.num_episodes} episodes, "
                       f"{self.num_timesteps} steps, level {self.level}")
+        if log_dir is not None:
+            remove_stale_temporaries(log_dir)
         if self._finished(total_episodes, total_timesteps):
             return self
         writer = None
@@ -429,6 +431,16 @@ class GRUA3C:
         }
         write = (lambda f: torch.save(payload, f))
         return save_with_backup(path, write) if keep_previous else atomic_save(path, write, sidecar=True)
+
+    def restore_latest(self, log_dir: str | Path) -> Path | None:
+        """Restore ``log_dir/checkpoint.pt``, or ``checkpoint.prev.pt`` when that one is damaged; the path used.
+
+        None when neither exists; ``CheckpointError`` naming both when neither loads.
+        """
+        newest = Path(log_dir) / CHECKPOINT_NAME
+        path, _ = first_loadable([newest, backup_path(newest)], self._restore,
+                                 log=lambda line: print(line, file=sys.stderr))
+        return path
 
     def _restore(self, path: Path) -> None:
         payload = _read(path)

@@ -76,6 +76,17 @@ def _final_eval(cfg: DictConfig, run_dir: Path, model_path: Path, vecnorm: Path 
     return final_evaluation(cfg, run_dir, spec, model_path)
 
 
+def _read_file(path: Path, read):
+    """``read(path)`` after the checksum check; any failure becomes a CheckpointError naming ``path``."""
+    try:
+        verify_checksum(path)
+        return read(path)
+    except CheckpointError:
+        raise
+    except Exception as exc:  # noqa: BLE001 (unpickling and JSON errors of every kind)
+        raise CheckpointError(f"{path} could not be read: {type(exc).__name__}: {exc}") from exc
+
+
 def _load_set(cfg: DictConfig, ckpt_dir: Path, steps: int, run_dir: Path) -> dict:
     """Load and check every file of the checkpoint set at ``steps`` (no env yet); raises on any damage."""
     files = set_files(ckpt_dir, steps)
@@ -84,14 +95,11 @@ def _load_set(cfg: DictConfig, ckpt_dir: Path, steps: int, run_dir: Path) -> dic
     legacy_buffer = ckpt_dir / "replay_buffer.pkl"  # navzoo <= 0.2 kept one unnamed buffer
     buffer = files["replay_buffer"] if files["replay_buffer"].exists() else legacy_buffer
     if isinstance(model, OffPolicyAlgorithm) and buffer.exists():
-        verify_checksum(buffer)
-        model.load_replay_buffer(buffer)
+        _read_file(buffer, model.load_replay_buffer)
     if bool(cfg.env.vec_normalize) and files["vecnormalize"].exists():
-        verify_checksum(files["vecnormalize"])
-        with open(files["vecnormalize"], "rb") as f:
-            loaded["vecnormalize"] = pickle.load(f)
+        loaded["vecnormalize"] = _read_file(files["vecnormalize"], lambda p: pickle.loads(p.read_bytes()))
     if files["rng"].exists():
-        loaded["rng"] = json.loads(files["rng"].read_text())
+        loaded["rng"] = _read_file(files["rng"], lambda p: json.loads(p.read_text()))
     return loaded
 
 

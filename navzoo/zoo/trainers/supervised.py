@@ -40,6 +40,7 @@ from navzoo.core.atomic import (
     CheckpointError,
     backup_path,
     first_loadable,
+    remove_stale_temporaries,
     save_with_backup,
     sidecar_path,
     verify_checksum,
@@ -47,7 +48,7 @@ from navzoo.core.atomic import (
 from navzoo.core.signals import stop_on_signals
 from navzoo.zoo.runs import finished_result, run_dir_for, save_run_config, write_eval
 
-__all__ = ["run_gravity_training", "ensure_split", "attitude_mae", "residual_variance"]
+__all__ = ["run_gravity_training", "latest_training_state", "ensure_split", "attitude_mae", "residual_variance"]
 
 
 def ensure_split(cfg: DictConfig, split: str) -> dict[str, np.ndarray]:
@@ -127,6 +128,13 @@ def _read_training_state(path: Path) -> dict:
     return state
 
 
+def latest_training_state(ckpt_path: Path) -> tuple[Path | None, dict | None]:
+    """(path, state) of ``checkpoint.pt``, or of ``checkpoint.prev.pt`` when that one is damaged (saying so)."""
+    remove_stale_temporaries(ckpt_path.parent)
+    return first_loadable([ckpt_path, backup_path(ckpt_path)], _read_training_state,
+                          log=lambda line: print(line, file=sys.stderr))
+
+
 def run_gravity_training(cfg: DictConfig) -> dict:
     """Train (or resume) a gravity-CNN run; returns the test evaluation written to ``eval.json``."""
     from torch.utils.tensorboard import SummaryWriter
@@ -164,8 +172,7 @@ def run_gravity_training(cfg: DictConfig) -> dict:
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=epochs)
     start, resume_at, order, losses = 0, 0, None, []
     if cfg.resume:
-        found, state = first_loadable([ckpt_path, backup_path(ckpt_path)], _read_training_state,
-                                      log=lambda line: print(line, file=sys.stderr))
+        found, state = latest_training_state(ckpt_path)
         if found is not None:
             model.load_state_dict(state["model"])
             opt.load_state_dict(state["opt"])
