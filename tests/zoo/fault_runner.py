@@ -5,7 +5,8 @@
 FAULT is one of
 - ``term_at_step:K``: SIGTERM to this process at the K-th SB3 callback step;
 - ``term_at_batch:K``: SIGTERM to this process after the K-th optimiser step (gravity CNN);
-- ``kill_in_write:PATTERN:K``: at the K-th atomic write of a file whose name contains PATTERN,
+- ``kill_in_write:PATTERN:K``: at the K-th atomic write of a file whose name contains PATTERN
+  (sidecars ``*.sha256`` not counted),
   write half of its bytes to the temporary file, then SIGKILL this process (a kill in the
   middle of a checkpoint write);
 - ``enospc:PATTERN:K``: the K-th atomic write of such a file fails with ``OSError(ENOSPC)``
@@ -91,8 +92,9 @@ def install(fault: str) -> None:
 
         @contextlib.contextmanager
         def faulty(path, mode="wb"):
-            with original(path, mode) as f:
-                yield HalfFile(f) if pattern in Path(path).name and hit() else f
+            name = Path(path).name
+            with original(path, mode) as f:  # a data file, not its checksum sidecar
+                yield HalfFile(f) if pattern in name and not name.endswith(".sha256") and hit() else f
 
         atomic.atomic_write = faulty
         return
