@@ -250,6 +250,25 @@ def test_gravity_sigterm_mid_epoch_resumes_as_if_never_stopped(tmp_path):
     assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
 
 
+def test_a3c_sigterm_through_navzoo_train_checkpoints_and_the_rerun_resumes(tmp_path):
+    quick = ["experiment=quad/gru_a3c", f"run_root={tmp_path}", "agent.model.checkpoint_every=2",
+             "agent.model.n_workers=1", "agent.evaluation.milestones=[]", "callbacks.final_eval_episodes=1",
+             "callbacks.progress_bar=false", "env.kwargs.level=1"]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen([sys.executable, str(RUNNER), "none", "--", *quick, "agent.total_episodes=400"], cwd=ROOT,
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    ckpt = tmp_path / "quad" / "gru_a3c" / "0" / "checkpoint.pt"
+    deadline = time.time() + 240
+    while time.time() < deadline and not ckpt.exists():
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + signal.SIGTERM and f"SIGTERM: checkpoint written to {ckpt}" in err, err[-2000:]
+    episodes = torch.load(ckpt, weights_only=True)["num_episodes"]
+    resumed = run_with_fault("none", *quick, f"agent.total_episodes={episodes + 2}")
+    assert resumed.returncode == 0 and f"resuming from {ckpt}: {episodes} episodes" in resumed.stdout
+
+
 # ------------------------------------------------------------------ shipped checkpoints
 SHIPPED = sorted([*ROOT.glob("checkpoints/*/*/final_model.pt"), *ROOT.glob("checkpoints/*/*/final_model.zip")])
 
