@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -16,6 +17,7 @@ from navzoo.envs.gravity.config import GravityConfig
 from navzoo.envs.gravity.lidar import lidar_directions, lidar_scan
 from navzoo.envs.gravity.route import Flight, plan_flight
 from navzoo.envs.gravity.scene import Town, build_town, generate_town, street_pose_sampler
+from navzoo.envs.guards import check_action_array, check_options, not_ready_error
 
 __all__ = ["GravityFromImageEnv", "angle_between_deg"]
 
@@ -27,6 +29,16 @@ def angle_between_deg(a, b) -> float:
     if na == 0 or nb == 0 or not np.isfinite(na):
         return 180.0
     return float(np.degrees(np.arccos(np.clip(a @ b / (na * nb), -1.0, 1.0))))
+
+
+def _finite_number(value) -> bool:
+    """A finite real scalar (Python or numpy, 0-d arrays included), not a bool or a string."""
+    if isinstance(value, (bool, np.bool_, str, bytes)) or np.ndim(value) != 0:
+        return False
+    try:
+        return bool(np.isfinite(float(value)))
+    except (TypeError, ValueError):
+        return False
 
 
 class GravityFromImageEnv(gym.Env):
@@ -45,7 +57,10 @@ class GravityFromImageEnv(gym.Env):
 
     ## Action Space
     ``Box(-1, 1, (3,), float32)``: the agent's gravity estimate for the observation it was
-    given (any positive scale; it is normalised).
+    given (any positive scale; it is normalised, not clipped). The action must have shape
+    ``(3,)`` exactly (a list or tuple is fine): ``(1, 3)``, ``(3, 1)``, a scalar or another
+    length raise ``ValueError`` naming the shape, in every navzoo env; NaN or inf raise
+    ``ValueError``.
 
     ## Observation Space
     static: ``Box(0, 255, (S, S, 3), uint8)``, the RGB frame (S = ``image_size``, 64).
@@ -64,8 +79,11 @@ class GravityFromImageEnv(gym.Env):
     static: every reset draws a new town and a pose in it; every step a new pose in the
     same town (roll, pitch ~ U(-30, 30) deg, yaw ~ U(-180, 180) deg, altitude U(2, 3) m,
     on a street). ``reset(options={"pose": {"position": (x, y, z), "roll": r, "pitch": p,
-    "yaw": y}})`` places the first frame at a given pose (rad, m). flight: a new town; the
-    vehicle hovers at the route's first corner.
+    "yaw": y}})`` places the first frame at a given pose (rad, m; all four keys, finite
+    numbers; static mode only). flight: a new town; the vehicle hovers at the route's first
+    corner. ``pose`` is the only reset option; ``None`` and ``{}`` are fine. Options that
+    are not a dict, other keys, ``pose`` in flight mode and pose values of the wrong type
+    raise ``ValueError`` naming the option and the value, before the env changes.
 
     ## Episode End
     Never terminates. Truncates after ``max_steps`` poses (static) or ``flight_duration``
@@ -85,6 +103,12 @@ class GravityFromImageEnv(gym.Env):
     ```
     Every field of ``GravityConfig`` is a keyword; unknown keys and out-of-range values
     raise ``ValueError`` naming the key.
+
+    Misuse raises (``navzoo.envs.guards``, the same in every navzoo env): ``step`` before
+    the first ``reset`` raises ``gymnasium.error.ResetNeeded``, also on the raw class;
+    ``step``, ``reset`` or ``render`` after ``close`` raise
+    ``gymnasium.error.ClosedEnvironmentError`` (closing twice is fine). ``render`` before
+    the first reset gives a black frame.
 
     ## Version History
     * v0: initial release.
@@ -112,32 +136,37 @@ class GravityFromImageEnv(gym.Env):
                 "lidar_new": spaces.Discrete(2),
             })
             self._directions = lidar_directions(cfg)
+        self._closed = False
+        self._ready = False  # reset() done and close() not: the first test step() makes
         self._client = p.connect(p.DIRECT)
         self.town: Town | None = None
         self.flight: Flight | None = None
 
     # ------------------------------------------------------------------ episodes
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if self._closed:
+            raise not_ready_error(self, "reset", True)
+        options = check_options(self, options, {"pose": self._check_pose})  # before anything changes
         super().reset(seed=seed)
+        self._ready = False
         self.town = generate_town(self.np_random, self.config)
         self._build()
         self._k = 0
         if self.config.mode == "static":
             self._draw_pose()
-            if options and "pose" in options:
+            if "pose" in options:
                 self._set_pose(**options["pose"])
             obs = self._image()
         else:
             self._start_flight()
             obs = self._flight_obs()
+        self._ready = True
         return obs, self._info()
 
     def step(self, action):
-        action = np.asarray(action, dtype=np.float64)
-        if action.shape != (3,) or not np.all(np.isfinite(action)):
-            raise ValueError(f"action={action!r} must be a finite 3-vector (a gravity estimate)")
-        if self.town is None:
-            raise RuntimeError("call reset() before step()")
+        if not self._ready:
+            raise not_ready_error(self, "step", self._closed)
+        action = check_action_array(self, action, self.action_space.shape, clip=False)
         error = angle_between_deg(action, self._gravity)
         self._k += 1
         if self.config.mode == "static":
@@ -162,6 +191,24 @@ class GravityFromImageEnv(gym.Env):
         self._position = np.array([xy[0], xy[1], rng.uniform(*cfg.altitude_range)])
         self._rotation = euler_to_matrix(self._roll, self._pitch, self._yaw)
         self._gravity = gravity_from_attitude(self._roll, self._pitch)
+
+    def _check_pose(self, pose) -> None:
+        """``options["pose"]``: a dict of ``position`` (x, y, z) and ``roll``, ``pitch``, ``yaw``, all finite."""
+        if self.config.mode != "static":
+            raise ValueError(f"applies to mode='static' only; this env has mode={self.config.mode!r}")
+        keys = ("position", "roll", "pitch", "yaw")
+        if not isinstance(pose, Mapping) or set(pose) != set(keys):
+            got = sorted(pose) if isinstance(pose, Mapping) else type(pose).__name__
+            raise ValueError(f"must be a dict with exactly the keys {list(keys)}, got {got}")
+        for key in keys[1:]:
+            if not _finite_number(pose[key]):
+                raise ValueError(f"{key}={pose[key]!r} must be a finite number (rad)")
+        try:
+            position = np.asarray(pose["position"], dtype=float)
+        except (TypeError, ValueError):
+            position = None
+        if position is None or position.shape != (3,) or not np.all(np.isfinite(position)):
+            raise ValueError(f"position={pose['position']!r} must be a finite (x, y, z)")
 
     def _set_pose(self, position, roll: float, pitch: float, yaw: float) -> None:
         position = np.asarray(position, dtype=float)
@@ -232,6 +279,8 @@ class GravityFromImageEnv(gym.Env):
 
     def render(self):
         """The current camera view at ``render_size`` with the true horizon drawn in (rgb_array)."""
+        if self._closed:
+            raise not_ready_error(self, "render", True)
         if self.town is None:
             return np.zeros((self.config.render_size, self.config.render_size, 3), np.uint8)
         from navzoo.envs.gravity.render import draw_horizon
@@ -240,6 +289,9 @@ class GravityFromImageEnv(gym.Env):
         return draw_horizon(frame, self._gravity, self.config.fov)
 
     def close(self) -> None:
+        """Disconnect pybullet; ``step``, ``reset`` and ``render`` raise from now on; a second close is fine."""
+        self._closed = True
+        self._ready = False
         if getattr(self, "_client", -1) >= 0:
             try:
                 p.disconnect(physicsClientId=self._client)
@@ -257,6 +309,9 @@ class GravityFromImageEnv(gym.Env):
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
+        if self._closed:  # a copy of a closed env is closed as well
+            self._client = -1
+            return
         self._client = p.connect(p.DIRECT)
         if self.town is not None:
             self._build()

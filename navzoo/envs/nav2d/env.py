@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 
 from navzoo.core.config import build_config, check_render_mode
+from navzoo.envs.guards import action_shape_error, check_options, env_name, not_ready_error, short_repr
 from navzoo.envs.nav2d.config import NavConfig
 from navzoo.envs.nav2d.engine import NavEngine
 from navzoo.envs.nav2d.spaces import action_space, observation_layout, observation_space
@@ -17,15 +18,19 @@ __all__ = ["DynamicObstacleNavEnv", "check_action"]
 _ORACLE_KEYS = {"obstacle_states", "robot_pose", "robot_velocity", "goal_position", "poles", "boxes"}
 
 
-def check_action(action, batch: int) -> np.ndarray:
-    """Actions as a (batch, 2) float64 array clipped to [-1, 1]; NaN/inf raise ``ValueError``."""
+def check_action(action, shape: tuple, env) -> np.ndarray:
+    """Actions as a (B, 2) float64 array clipped to [-1, 1], for ``env`` whose action space has ``shape``.
+
+    The action must have exactly that shape: ``(2,)`` for the single env, ``(num_envs, 2)``
+    for the vector env; anything else (an extra batch axis, a flattened batch, a scalar)
+    and NaN/inf raise ``ValueError`` naming ``env`` (the rules of ``navzoo.envs.guards``).
+    """
     a = np.asarray(action, dtype=np.float64)
-    if a.size != batch * 2:
-        raise ValueError(f"action has shape {a.shape}; expected {(2,) if batch == 1 else (batch, 2)}")
-    a = a.reshape(batch, 2)
+    if a.shape != shape:
+        raise action_shape_error(env, a.shape, shape)
     if not np.isfinite(a).all():
-        raise ValueError(f"action contains NaN or inf: {action!r}")
-    return np.minimum(np.maximum(a, -1.0), 1.0)
+        raise ValueError(f"{env_name(env)}: action contains NaN or inf: {short_repr(action)}")
+    return np.minimum(np.maximum(a.reshape(-1, 2), -1.0), 1.0)
 
 
 class DynamicObstacleNavEnv(gym.Env):
@@ -47,8 +52,11 @@ class DynamicObstacleNavEnv(gym.Env):
     | 0 | linear speed | v = v_min + (a + 1) / 2 (v_max - v_min), default [0, 0.5] m/s |
     | 1 | angular speed | w = a w_max, default [-1.5, 1.5] rad/s |
 
-    Actions outside the box are clipped; NaN or inf raises ``ValueError``. The change of
-    (v, w) per step is bounded by ``a_max dt`` and ``alpha_max dt``.
+    Actions outside the box are clipped; NaN or inf raises ``ValueError``. The action must
+    have shape ``(2,)`` exactly (a list or tuple of two numbers is fine): ``(1, 2)``,
+    ``(2, 1)``, a scalar or another length raise ``ValueError`` naming the shape, in every
+    navzoo env (the vector env takes ``(num_envs, 2)``). The change of (v, w) per step is
+    bounded by ``a_max dt`` and ``alpha_max dt``.
 
     ## Observation Space
     ``observation_type="flat"`` (default), ``Box((num_sectors + 5,), float32)``: laser
@@ -65,7 +73,9 @@ class DynamicObstacleNavEnv(gym.Env):
     ## Starting State
     Start, goal (at least ``min_goal_distance`` = 4 m apart), poles and obstacles are drawn
     uniformly without overlap; obstacles keep ``spawn_clearance`` = 1 m from the start.
-    The robot starts at rest with a uniform heading.
+    The robot starts at rest with a uniform heading. ``reset`` takes no options
+    (``options=None`` or ``{}``; any key raises ``ValueError`` naming it; the vector env
+    takes ``reset_mask``).
 
     ## Episode End
     ``terminated`` when the goal is within ``goal_tolerance`` (0.3 m, ``is_success``) or the
@@ -95,6 +105,11 @@ class DynamicObstacleNavEnv(gym.Env):
     lists them); unknown keys and out-of-range values raise ``ValueError``.
     ``env.unwrapped.config`` holds the effective values.
 
+    Misuse raises (``navzoo.envs.guards``, the same in every navzoo env): ``step`` before
+    the first ``reset`` raises ``gymnasium.error.ResetNeeded``, also on the raw class;
+    ``step``, ``reset`` or ``render`` after ``close`` raise
+    ``gymnasium.error.ClosedEnvironmentError`` (closing twice is fine).
+
     ## Version History
     * v0: initial release.
     """
@@ -110,6 +125,9 @@ class DynamicObstacleNavEnv(gym.Env):
         self.observation_space = observation_space(self.config)
         self.observation_layout = observation_layout(self.config)
         self._engine = NavEngine(self.config, 1)
+        self._action_shape = self.action_space.shape
+        self._closed = False
+        self._ready = False  # reset() done and close() not: the one test step() makes
 
     @property
     def engine(self) -> NavEngine:
@@ -117,12 +135,18 @@ class DynamicObstacleNavEnv(gym.Env):
         return self._engine
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if self._closed:
+            raise not_ready_error(self, "reset", True)
+        check_options(self, options, {})
         super().reset(seed=seed)
         self._engine.reset_world(0, self.np_random)
+        self._ready = True
         return self._observation(), self._info(False, False, False)
 
     def step(self, action):
-        a = check_action(action, 1)
+        if not self._ready:
+            raise not_ready_error(self, "step", self._closed)
+        a = check_action(action, self._action_shape, self)
         reward, success, collision, _ = self._engine.step(a, (self.np_random,))
         success, collision = bool(success[0]), bool(collision[0])
         terminated = success or collision
@@ -144,8 +168,16 @@ class DynamicObstacleNavEnv(gym.Env):
         return info
 
     def render(self):
+        if self._closed:
+            raise not_ready_error(self, "render", True)
         if self.render_mode == "rgb_array":
             from navzoo.envs.nav2d.render import render_world
 
             return render_world(self._engine, 0)
         return None
+
+    def close(self) -> None:
+        """Mark the env closed: ``step``, ``reset`` and ``render`` raise from now on; a second close is fine."""
+        self._closed = True
+        self._ready = False
+        super().close()

@@ -9,6 +9,13 @@ world, ignores its action and returns reward 0, ``terminated = truncated = False
 World i is seeded with ``seed + i`` by ``reset(seed=seed)`` and draws only from its own
 generator, so it follows exactly the trajectory of ``gym.make(id).reset(seed=seed + i)``
 under the same actions (tested).
+
+Misuse (the rules of ``navzoo.envs.guards``): ``step`` before every world was reset raises
+``gymnasium.error.ResetNeeded``; ``step``, ``reset`` or ``render`` after ``close`` raise
+``gymnasium.error.ClosedEnvironmentError``; actions must have shape ``(num_envs, 2)``
+exactly (a flattened ``(2 * num_envs,)`` or, for one env, ``(2,)`` raise ``ValueError``);
+the only reset option is ``reset_mask``, a bool array of shape ``(num_envs,)`` (a list of
+bools is fine; other dtypes, shapes or keys raise ``ValueError`` naming them).
 """
 
 from __future__ import annotations
@@ -21,6 +28,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from navzoo.core.config import build_config
+from navzoo.envs.guards import check_options, not_ready_error
 from navzoo.envs.nav2d.config import NavConfig
 from navzoo.envs.nav2d.engine import NavEngine
 from navzoo.envs.nav2d.env import check_action
@@ -68,14 +76,18 @@ class DynamicObstacleNavVectorEnv(VectorEnv):
         self._needs_reset = np.zeros(self.num_envs, dtype=bool)
         self._mask = np.ones(self.num_envs, dtype=bool)
         self._mask.setflags(write=False)
+        self._action_shape = self.action_space.shape
+        self._was_reset = np.zeros(self.num_envs, dtype=bool)  # world i reset at least once
+        self._ready = False  # every world reset and close() not called: the one test step() makes
 
     # ------------------------------------------------------------------ API
     def reset(self, *, seed: int | list | None = None, options: dict | None = None):
+        if self.closed:
+            raise not_ready_error(self, "reset", True)
+        options = check_options(self, options, {"reset_mask": self._check_mask})
         mask = np.ones(self.num_envs, dtype=bool)
-        if options and "reset_mask" in options:
+        if "reset_mask" in options:
             mask = np.asarray(options["reset_mask"], dtype=bool)
-            if mask.shape != (self.num_envs,):
-                raise ValueError(f"reset_mask has shape {mask.shape}; expected ({self.num_envs},)")
         if seed is not None:
             seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, (int, np.integer)) else list(seed)
             if len(seeds) != self.num_envs:
@@ -85,11 +97,15 @@ class DynamicObstacleNavVectorEnv(VectorEnv):
         for i in np.flatnonzero(mask):
             self.engine.reset_world(int(i), self._rngs[i])
         self._needs_reset[mask] = False
+        self._was_reset |= mask
+        self._ready = bool(self._was_reset.all())
         zeros = np.zeros(self.num_envs, dtype=bool)
         return self._observation(), self._infos(zeros, zeros, zeros)
 
     def step(self, actions):
-        a = check_action(actions, self.num_envs)
+        if not self._ready:
+            self._raise_not_ready()
+        a = check_action(actions, self._action_shape, self)
         e = self.engine
         active = ~self._needs_reset
         reward, success, collision, _ = e.step(a, self._rngs, active)
@@ -121,13 +137,34 @@ class DynamicObstacleNavVectorEnv(VectorEnv):
         return obs, reward, terminated, truncated, infos
 
     def render(self):
+        if self.closed:
+            raise not_ready_error(self, "render", True)
         if self.render_mode != "rgb_array":
             return None
         from navzoo.envs.nav2d.render import render_world
 
         return tuple(render_world(self.engine, i) for i in range(self.num_envs))
 
+    def close_extras(self, **kwargs: Any) -> None:
+        """Run once by ``VectorEnv.close`` (which sets ``closed``): ``step``, ``reset``, ``render`` raise after it."""
+        self._ready = False
+
     # -------------------------------------------------------------- helpers
+    def _check_mask(self, mask) -> None:
+        """``options["reset_mask"]``: bools of shape (num_envs,)."""
+        arr = np.asarray(mask)
+        if arr.dtype != np.bool_:
+            raise ValueError(f"must be a bool array of shape ({self.num_envs},), got dtype {arr.dtype}")
+        if arr.shape != (self.num_envs,):
+            raise ValueError(f"must have shape ({self.num_envs},), got shape {arr.shape}")
+
+    def _raise_not_ready(self):
+        if self.closed:
+            raise not_ready_error(self, "step", True)
+        missing = np.flatnonzero(~self._was_reset).tolist()
+        err = not_ready_error(self, "step", False)
+        raise type(err)(f"{err} (worlds {missing} were never reset)")
+
     def _observation(self):
         return self.engine.observation(self.config.observation_type)
 

@@ -14,6 +14,7 @@ from gymnasium import spaces
 from navzoo.core.angles import wrap_angle
 from navzoo.core.config import build_config, check_render_mode
 from navzoo.core.rotations import quat_to_euler, quat_to_matrix
+from navzoo.envs.guards import check_action_array, check_options, not_ready_error
 from navzoo.envs.quad.camera import DepthCamera, body_column_fractions
 from navzoo.envs.quad.config import CEILING, FLOOR, QuadConfig
 from navzoo.envs.quad.controller import CascadedController
@@ -48,6 +49,21 @@ def state_layout(config: QuadConfig) -> list[str]:
     return names
 
 
+def _check_level(level) -> None:
+    """A curriculum level: an integer in ``LEVELS`` (1-4), not a bool or a float."""
+    if isinstance(level, bool) or not isinstance(level, (int, np.integer)) or level not in LEVELS:
+        raise ValueError(f"level={level!r} is not one of {sorted(LEVELS)} (an integer)")
+
+
+def _check_course(course) -> None:
+    if not isinstance(course, Course):
+        raise ValueError(f"must be a navzoo.envs.quad.levels.Course, got {type(course).__name__}")
+
+
+#: the reset options and their checks (``navzoo.envs.guards.check_options``)
+_RESET_OPTIONS = {"level": _check_level, "course": _check_course}
+
+
 class QuadDepthAvoidEnv(gym.Env):
     """
     ## Description
@@ -68,7 +84,10 @@ class QuadDepthAvoidEnv(gym.Env):
     | 1 | yaw rate | [-pi/4, pi/4] rad/s (positive turns left) |
     | 2 | climb rate (optional) | [-0.5, 0.5] m/s |
 
-    Actions outside the box are clipped; NaN or inf raises ``ValueError``.
+    Actions outside the box are clipped; NaN or inf raises ``ValueError``. The action must
+    have the action space's shape exactly, ``(2,)`` (``(3,)``; a list or tuple is fine):
+    ``(1, 2)``, ``(2, 1)``, a scalar or another length raise ``ValueError`` naming the
+    shape, in every navzoo env.
 
     ## Observation Space
     ``Dict``:
@@ -168,6 +187,14 @@ class QuadDepthAvoidEnv(gym.Env):
     Every field of ``QuadConfig`` is a keyword; unknown keys and out-of-range values
     raise ``ValueError`` naming the key.
 
+    ``reset`` options: ``level`` (an integer 1-4) and ``course`` (a ``Course``); ``None`` and
+    ``{}`` are fine. Options that are not a dict, other keys, and values of the wrong type
+    or range raise ``ValueError`` naming the option and the value, before the env changes.
+    Misuse raises (``navzoo.envs.guards``, the same in every navzoo env): ``step`` before
+    the first ``reset`` raises ``gymnasium.error.ResetNeeded``, also on the raw class;
+    ``step``, ``reset`` or ``render`` after ``close`` raise
+    ``gymnasium.error.ClosedEnvironmentError`` (closing twice is fine).
+
     ## Version History
     * v1: the movers are moved before the depth image is taken, so an image shows them where
       the next action meets them (v0 drew them one control period late), and the camera's
@@ -202,6 +229,8 @@ class QuadDepthAvoidEnv(gym.Env):
         })
         self.level = cfg.level
         self._client = -1
+        self._closed = False
+        self._ready = False  # reset() done and close() not: the first test step() makes
         self._connect()
         self.course: Course | None = None
 
@@ -226,27 +255,23 @@ class QuadDepthAvoidEnv(gym.Env):
 
     def set_level(self, level: int) -> None:
         """Use curriculum level ``level`` (1-4) from the next reset on; ``config.level`` follows."""
-        if isinstance(level, bool) or level not in LEVELS:
-            raise ValueError(f"level={level!r} is not one of {sorted(LEVELS)}")
+        _check_level(level)
         self.level = int(level)
         if self.config.level != self.level:
             self.config = dataclasses.replace(self.config, level=self.level)
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if self._closed:
+            raise not_ready_error(self, "reset", True)
+        options = check_options(self, options, _RESET_OPTIONS)  # before anything changes
         super().reset(seed=seed)
-        options = options or {}
-        unknown = set(options) - {"level", "course"}
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: 'level', 'course'")
         if "level" in options:
             self.set_level(options["level"])
         rng = self.np_random
+        self._ready = False
         if "course" in options:
-            course = options["course"]
-            if not isinstance(course, Course):
-                raise ValueError(f"options['course'] must be a navzoo.envs.quad.levels.Course, got {type(course)}")
-            self.course = course
+            self.course = options["course"]
         else:
             self.course = generate_course(rng, self.level, self.config.levels)
             if not self.config.movers:  # removed after drawing, so the rest of the course is unchanged
@@ -263,18 +288,14 @@ class QuadDepthAvoidEnv(gym.Env):
         self._state = self.vehicle.state()
         self._goal_distance = self._distance_to_goal(self._state[0])
         obs, d_min = self._observe()
+        self._ready = True
         return obs, self._info(d_min, dict.fromkeys(("collision", "out_of_bounds", "flipped", "timeout"), False),
                                False, None)
 
     def step(self, action):
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.shape != self.action_space.shape:
-            raise ValueError(f"action has shape {np.shape(action)}; expected {self.action_space.shape}")
-        if not np.isfinite(a).all():
-            raise ValueError(f"action contains NaN or inf: {action!r}")
-        if self.course is None:
-            raise RuntimeError("call reset() before step()")
-        a = np.clip(a, -1.0, 1.0)
+        if not self._ready:
+            raise not_ready_error(self, "step", self._closed)
+        a = check_action_array(self, action, self.action_space.shape)
         cfg = self.config
         lo, hi = cfg.speed_limits
         speed = lo + (a[0] + 1.0) / 2.0 * (hi - lo)
@@ -316,6 +337,8 @@ class QuadDepthAvoidEnv(gym.Env):
         return nearest_obstacle(self.course, pos[:2], (self._steps - 1) * self.config.control_period)[0]
 
     def render(self):
+        if self._closed:
+            raise not_ready_error(self, "render", True)
         if self.render_mode != "rgb_array":
             return None
         from navzoo.envs.quad.render import render_frame
@@ -323,6 +346,9 @@ class QuadDepthAvoidEnv(gym.Env):
         return render_frame(self)
 
     def close(self) -> None:
+        """Disconnect pybullet; ``step``, ``reset`` and ``render`` raise from now on; a second close is fine."""
+        self._closed = True
+        self._ready = False
         if getattr(self, "_client", -1) >= 0:
             try:
                 p.disconnect(physicsClientId=self._client)
@@ -479,6 +505,8 @@ class QuadDepthAvoidEnv(gym.Env):
     def __getstate__(self) -> dict:
         """Everything needed to rebuild the pybullet world and continue identically."""
         state = {k: v for k, v in self.__dict__.items() if k not in ("_client", "vehicle", "camera", "controller")}
+        if self._closed:  # nothing to rebuild: the copy is closed as well
+            return state
         if self.course is not None:
             state["_vehicle_state"] = self.vehicle.state()
             state["_thrusts"] = list(self.vehicle.thrusts)
@@ -486,6 +514,10 @@ class QuadDepthAvoidEnv(gym.Env):
         return state
 
     def __setstate__(self, state: dict) -> None:
+        if state.get("_closed"):
+            self.__dict__.update(state)
+            self._client = -1
+            return
         vehicle_state = state.pop("_vehicle_state", None)
         thrusts = state.pop("_thrusts", None)
         controller_state = state.pop("_controller_state")
