@@ -66,6 +66,8 @@ from sections.common import (  # noqa: E402
 )
 from tqdm import tqdm  # noqa: E402
 
+from navzoo.core.atomic import atomic_write_text  # noqa: E402
+
 DEFAULT_OUT_DIR = BENCH_DIR.parent / "results" / "performance"
 LIST_KEYS = {"sizes", "train_envs", "a3c_workers"}  # comma-separated positive integers
 
@@ -211,9 +213,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     for name in only:
         result = run_section(name, settings, common)
         results[name] = result
-        (out_dir / f"{name}.json").write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+        atomic_write_text(out_dir / f"{name}.json", json.dumps(result, indent=2) + "\n")
         md = section_markdown(result)
-        (out_dir / f"{name}.md").write_text(md, encoding="utf-8")
+        atomic_write_text(out_dir / f"{name}.md", md)
         tqdm.write(md)
     tqdm.write(f"results written to {display_path(out_dir)}/{{{','.join(only)}}}.{{json,md}}")
     if args.check and any(not r["passed"] for r in results.values()):

@@ -25,6 +25,7 @@ import numpy as np
 from tqdm import tqdm
 
 import navzoo  # noqa: F401
+from navzoo.core.atomic import atomic_write_text
 from navzoo.wrappers import CollisionProbability
 
 ROOT = Path(__file__).resolve().parent
@@ -104,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     results = {v: measure(args.episodes, args.steps, args.radius, args.seed, obstacle_speed=v)
                for v in args.obstacle_speed}
     text = markdown(results, args)
-    args.out.write_text(text)
+    atomic_write_text(args.out, text)
     print(text)
     return 0
 

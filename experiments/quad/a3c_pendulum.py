@@ -18,6 +18,8 @@ import os
 import time
 from pathlib import Path
 
+from navzoo.core.atomic import atomic_write_text
+
 DEFAULT_OUT = Path(__file__).resolve().parent / "results" / "a3c_pendulum.json"
 
 
@@ -63,8 +65,9 @@ def main(argv=None) -> dict:
             f"{result['return_after']:.0f} (target {args.target:.0f}: {'reached' if result['reached'] else 'missed'})")
     print(line)
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=2) + "\n")
-    args.out.with_suffix(".md").write_text(f"# GRU-A3C on Pendulum-v1\n\n`{result['command'].strip()}`\n\n{line}\n")
+    atomic_write_text(args.out, json.dumps(result, indent=2) + "\n")
+    atomic_write_text(args.out.with_suffix(".md"),
+                      f"# GRU-A3C on Pendulum-v1\n\n`{result['command'].strip()}`\n\n{line}\n")
     return result
 
 

@@ -44,6 +44,7 @@ import numpy as np
 from tqdm import tqdm
 
 import navzoo  # noqa: F401
+from navzoo.core.atomic import atomic_write_text
 from navzoo.envs.quad.levels import OBSTACLE_KINDS
 from navzoo.zoo.episodes import episode_outcome
 from navzoo.zoo.evaluate import spec_from_run
@@ -202,7 +203,7 @@ def main(argv=None) -> int:
         lines.append(table_row(f"{run}{tag}", fly(run, args.episodes, args.level, max_forward=args.max_forward,
                                                   movers=movers)))
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text("\n".join(lines) + "\n")
+    atomic_write_text(args.out, "\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
 

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from navzoo.core.atomic import atomic_write_text
 from navzoo.zoo.tables.suites import load_results
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -111,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     text = markdown(load(args.results))
     out = args.out
-    out.write_text(text)
+    atomic_write_text(out, text)
     print(text)
     print(f"written to {out}")
     return 0

@@ -31,6 +31,7 @@ from tqdm import tqdm
 import navzoo  # noqa: F401
 from navzoo.agents.a3c.model import to_tensor
 from navzoo.agents.a3c.worker import scale_action
+from navzoo.core.atomic import atomic_write_text
 from navzoo.zoo.evaluate import spec_from_run
 from navzoo.zoo.policies import make_policy
 
@@ -147,7 +148,7 @@ def main(argv=None) -> int:
             lines.append(f"| {run} | {pairs['steps']} | {e['in_view_steps']} | {e['all'][0]:.3f} / {e['all'][1]:.3f} "
                          f"| {e['in_view'][0]:.3f} / {e['in_view'][1]:.3f} |")
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text("\n".join(lines) + "\n")
+    atomic_write_text(args.out, "\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
 

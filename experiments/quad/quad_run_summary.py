@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from navzoo.core.atomic import atomic_write_text
+
 TOP_LEVEL = 4
 
 
@@ -114,7 +116,7 @@ def main(argv=None) -> int:
     text = table(rows, args.at)
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(text + "\n")
+        atomic_write_text(args.out, text + "\n")
     print(text)
     return 0
 

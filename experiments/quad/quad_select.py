@@ -38,6 +38,7 @@ import navzoo  # noqa: F401
 from navzoo.agents.a3c.agent import evaluate_checkpoint as fly
 
 ROOT = Path(__file__).resolve().parent
+from navzoo.core.atomic import atomic_write_text  # noqa: E402
 from navzoo.zoo.tables.quad import load_run_folder  # noqa: E402
 from navzoo.zoo.tables.stats import wilson  # noqa: E402
 
@@ -201,7 +202,7 @@ def main(argv=None) -> str:
             print(f"{run}: already in {target} (--force recomputes)")
             continue
         result = select_run(run, args.first, args.last, args.validation, args.level, workers=args.workers)
-        target.write_text(json.dumps(result, indent=2) + "\n")
+        atomic_write_text(target, json.dumps(result, indent=2) + "\n")
     results = [json.loads(f.read_text()) for f in sorted(args.out.glob("*.json"))]
     md = table(results)
     (args.out.parent / f"{args.out.name}.md").write_text(

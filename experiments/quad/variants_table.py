@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from navzoo.core.atomic import atomic_write_text
 from navzoo.zoo.leaderboard import is_research_variant
 from navzoo.zoo.tables import quad
 from navzoo.zoo.tables.suites import aggregate, load_results, suite_section
@@ -33,5 +34,5 @@ def build(results_dir: Path = Path("results")) -> str:
 
 
 if __name__ == "__main__":
-    OUT.write_text(build())
+    atomic_write_text(OUT, build())
     print(f"wrote {OUT}")
