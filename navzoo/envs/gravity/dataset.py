@@ -19,6 +19,8 @@ from dataclasses import asdict
 import numpy as np
 from tqdm import tqdm
 
+from navzoo.core.atomic import atomic_save, atomic_write_json
+
 __all__ = ["write_dataset", "load_dataset", "episode_seed"]
 
 
@@ -47,7 +49,7 @@ def write_dataset(out: str, n: int, seed: int, shard_size: int = 1000, frames_pe
     def flush() -> None:
         path = os.path.join(out, f"shard_{len(shards):05d}.npz")
         arrays = {k: np.asarray(v, dtype=np.uint8 if k == "images" else np.float32) for k, v in buf.items()}
-        np.savez_compressed(path, **arrays)
+        atomic_save(path, lambda f: np.savez_compressed(f, **arrays))
         shards.append(os.path.basename(path))
         for v in buf.values():
             v.clear()
@@ -72,8 +74,7 @@ def write_dataset(out: str, n: int, seed: int, shard_size: int = 1000, frames_pe
     env.close()
     meta = {"count": n, "seed": seed, "shards": shards, "frames_per_town": frames_per_town,
             "config": {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(env.config).items()}}
-    with open(os.path.join(out, "meta.json"), "w") as f:
-        json.dump(meta, f, indent=1)
+    atomic_write_json(os.path.join(out, "meta.json"), meta, indent=1, end="")  # last: a dataset with meta.json is whole
     return meta
 
 
