@@ -2,7 +2,8 @@
 # Start (or resume) mutation testing of one navzoo package in the background, at the lowest priority:
 #   experiments/mutation/run.sh core            # log: mutants/core.log; pid: mutants/core.pid
 #   experiments/mutation/run.sh core --wait     # the same in the foreground
-# Packages: core, nav2d, estimators, wrappers (one at a time: a second start refuses while one runs).
+# Packages: core, nav2d, estimators, wrappers (at most two at once, one per core, and never the same
+# package twice: a start refuses otherwise).
 # Resuming = running it again: mutants that already have a verdict are not re-run.
 # When it ends, the summary (experiments/mutation/<package>.json, SCORES.md) is written.
 set -euo pipefail
@@ -11,11 +12,15 @@ pkg=${1:?usage: run.sh <core|nav2d|estimators|wrappers> [--wait]}
 PY=${PY:-.venv/bin/python}
 CHILDREN=${MUTMUT_CHILDREN:-1}
 mkdir -p mutants
+running=0
 for pidfile in mutants/*.pid; do
   [ -e "$pidfile" ] || continue
   if kill -0 "$(cat "$pidfile")" 2>/dev/null; then
-    echo "a mutation run is already going: $pidfile (pid $(cat "$pidfile")); one package at a time" >&2
-    exit 1
+    running=$((running + 1))
+    if [ "$pidfile" = "mutants/$pkg.pid" ] || [ "$running" -ge 2 ]; then
+      echo "a mutation run is already going: $pidfile (pid $(cat "$pidfile")); at most two, one per package" >&2
+      exit 1
+    fi
   fi
 done
 job="$PY experiments/mutation/mutate.py $pkg run --max-children $CHILDREN; $PY experiments/mutation/mutate.py $pkg summary"
