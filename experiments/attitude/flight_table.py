@@ -22,19 +22,22 @@ Writes ``results/attitude_flight.json`` (``navzoo leaderboard`` makes the table 
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
 
+from navzoo.core.atomic import atomic_write_json
 from navzoo.core.rotations import attitude_error_deg, gravity_from_attitude
 from navzoo.envs.gravity.env import GravityFromImageEnv
 from navzoo.estimators.attitude.dgsphere import DGSphere
 from navzoo.estimators.attitude.fusion import AttitudeFusion
 from navzoo.estimators.attitude.gravity_net import load_checkpoint
 from navzoo.estimators.attitude.reference import madgwick_roll_pitch, mahony_roll_pitch
+from navzoo.zoo.provenance import provenance
+
+ENV_ID = "GravityFromImage-v0"  # the registered id of GravityFromImageEnv, which the flights fly
 
 EVAL_SEED, CALIBRATION_SEED = 5_000_000, 4_000_000
 PAPER = {"Gyro": (36.786, 28.473), "Gyro+Acc": (6.451, 5.387), "Gyro+Regression": (4.317, 3.071),
@@ -197,7 +200,9 @@ def main(argv: list[str] | None = None) -> int:
             "mle_checkpoint": args.mle, "regression_checkpoint": args.regression,
             "mle_extra": mle_extra, "regression_extra": reg_extra, "seconds": time.perf_counter() - t0}
     out = Path(args.out)
-    (out / "attitude_flight.json").write_text(json.dumps({"rows": rows, "meta": meta}, indent=1))
+    # atomically, with the provenance of the code that flew it (navzoo.zoo.provenance)
+    atomic_write_json(out / "attitude_flight.json", {"rows": rows, "meta": meta, "provenance": provenance(ENV_ID)},
+                      indent=1, end="")
     print(f"wrote {out / 'attitude_flight.json'}; navzoo leaderboard rebuilds results/tables/attitude.md")
     return 0
 

@@ -18,6 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
+from navzoo.core.atomic import atomic_write_json
+from navzoo.zoo.provenance import env_of, provenance
+
 PAPER = {"MLE with rejection": (1.368, 1.121), "MLE without rejection": (1.982, 1.992),
          "Regression": (1.948, 1.902), "Statistics (mean label)": (15.3, 14.8)}
 
@@ -147,8 +150,15 @@ def main(argv: list[str] | None = None) -> int:
         rows.update(build_table(v_mle, v_reg, label=variant_label(v_mle[0])))
     out.mkdir(parents=True, exist_ok=True)
     mle_runs = [{k: r[k] for k in ("seed", "reject_threshold", "cov_scale")} for r in mle]
-    data = {"rows": rows, "paper": PAPER, "mle_runs": mle_runs}
-    (out / "attitude_static.json").write_text(json.dumps(data, indent=1))
+    # the table pools seeds: refuse runs made on different env ids (their eval.json provenance, or env_id)
+    envs = {env_of(r) for r in mle + regression} - {None}
+    if len(envs) > 1:
+        raise SystemExit(f"the runs under {runs} were made on different envs ({', '.join(sorted(envs))}); "
+                         "their seeds are not pooled")
+    data = {"rows": rows, "paper": PAPER, "mle_runs": mle_runs,
+            "provenance": provenance(envs.pop() if envs else "GravityFromImage-v0"),
+            "run_provenance": {r["run_dir"]: r.get("provenance") for r in mle + regression}}
+    atomic_write_json(out / "attitude_static.json", data, indent=1, end="")
     if mle:
         (out / "figures").mkdir(exist_ok=True)
         example_frames(mle[0], out / "figures" / "attitude_static_frames.png")

@@ -7,7 +7,10 @@
 
 The result goes to ``<out_dir>/<suite>/<experiment>__seed<k>.json`` (a ``/`` in the name
 becomes ``.``) and holds the env id, a config hash (suite cells + env keywords + agent spec),
-the agent, the seed, per-cell metrics (``navzoo.zoo.episodes.cell_metrics``) and every episode's raw record.
+the agent, the seed, per-cell metrics (``navzoo.zoo.episodes.cell_metrics``), every episode's raw
+record and the ``provenance`` of the evaluation (``navzoo.zoo.provenance``: navzoo version, git
+commit and dirty flag, env id and version, Python and library versions). The file is written
+atomically: a killed evaluation leaves the previous file or none, never a truncated one.
 """
 
 from __future__ import annotations
@@ -21,8 +24,10 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from navzoo.agents.sb3 import CheckpointError
+from navzoo.core.atomic import atomic_write_json
 from navzoo.zoo.episodes import cell_metrics, evaluate_cells
 from navzoo.zoo.policies import POLICY_KINDS
+from navzoo.zoo.provenance import provenance
 from navzoo.zoo.results import result_path
 from navzoo.zoo.suites import SUITES, get_suite
 
@@ -98,10 +103,9 @@ def evaluate(suite_name: str, spec: dict, experiment: str, seed: int = 0, env_kw
         "episodes_per_cell": len(cells[0][2]),
         "created": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         "cells": {name: {**cell_metrics(recs), "raw": recs} for name, recs in records.items()},
+        "provenance": provenance(suite.env_id),
     }
-    path = result_path(out_dir, suite.name, experiment, seed)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(result, indent=1) + "\n")
+    path = atomic_write_json(result_path(out_dir, suite.name, experiment, seed), result, indent=1)
     return result, path
 
 

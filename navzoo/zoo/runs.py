@@ -1,9 +1,12 @@
 """Run folders of ``navzoo train``: where a run lives and the files every trainer writes there.
 
-``<run_root>/<name>/<seed>/`` holds ``config.yaml`` (the resolved run config) and, once the
-run is finished, ``eval.json`` (its final evaluation); the trainers in
-``navzoo.zoo.trainers`` add their checkpoints and logs. A rerun with ``resume=true`` of a
-finished run returns its ``eval.json`` and trains nothing.
+``<run_root>/<name>/<seed>/`` holds ``config.yaml`` (the resolved run config),
+``provenance.json`` (``navzoo.zoo.provenance``: navzoo version, git commit and dirty flag,
+env id and version, Python and library versions of the code that made the run) and, once the
+run is finished, ``eval.json`` (its final evaluation, with the same ``provenance`` as of its
+writing); the trainers in ``navzoo.zoo.trainers`` add their checkpoints and logs. Every file
+here is written atomically. A rerun with ``resume=true`` of a finished run returns its
+``eval.json`` and trains nothing.
 """
 
 from __future__ import annotations
@@ -13,8 +16,10 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
+from navzoo.core.atomic import atomic_write_json, atomic_write_text
 from navzoo.core.seeding import final_eval_seeds
 from navzoo.zoo.episodes import cell_metrics, evaluate_cells
+from navzoo.zoo.provenance import provenance
 
 __all__ = ["run_dir_for", "save_run_config", "finished_result", "write_eval", "final_evaluation"]
 
@@ -24,10 +29,33 @@ def run_dir_for(cfg: DictConfig) -> Path:
     return Path(cfg.run_root) / str(cfg.name) / str(cfg.seed)
 
 
+def _env_id(cfg) -> str | None:
+    env_id = OmegaConf.select(cfg, "env.id", default=None) if isinstance(cfg, DictConfig) else None
+    return None if env_id is None else str(env_id)
+
+
 def save_run_config(cfg: DictConfig, run_dir: Path) -> None:
-    """Create ``run_dir`` and write the resolved config to ``config.yaml``."""
+    """Create ``run_dir``; write the resolved config to ``config.yaml`` and the run's ``provenance.json``.
+
+    A resumed run (``resume=true`` and the folder has a ``provenance.json``) keeps the one
+    it started with and, when the code or the env changed since, gets
+    ``provenance_resumed.json`` (the latest session's) beside it."""
+    run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+    atomic_write_text(run_dir / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
+    record = provenance(_env_id(cfg))
+    path = run_dir / "provenance.json"
+    resuming = isinstance(cfg, DictConfig) and OmegaConf.select(cfg, "resume", default=False) is True
+    if resuming and path.is_file():
+        try:
+            first = json.loads(path.read_text())
+        except (ValueError, OSError):
+            first = None  # unreadable: replaced by this one
+        if isinstance(first, dict):
+            if first != record:
+                atomic_write_json(run_dir / "provenance_resumed.json", record)
+            return
+    atomic_write_json(path, record)
 
 
 def finished_result(cfg: DictConfig, run_dir: Path, budget_met) -> dict | None:
@@ -41,9 +69,14 @@ def finished_result(cfg: DictConfig, run_dir: Path, budget_met) -> dict | None:
     return None
 
 
-def write_eval(run_dir: Path, result: dict, indent: int = 2, end: str = "\n") -> None:
-    """Write ``result`` to ``<run_dir>/eval.json``."""
-    (run_dir / "eval.json").write_text(json.dumps(result, indent=indent) + end)
+def write_eval(run_dir: Path, result: dict, indent: int = 2, end: str = "\n", env_id: str | None = None) -> None:
+    """Write ``result`` to ``<run_dir>/eval.json`` atomically, with a ``provenance`` field.
+
+    ``result`` gets the field in place (unless it has one): the provenance of the code
+    writing it, on ``env_id`` (default: ``result["env_id"]``)."""
+    if "provenance" not in result:
+        result["provenance"] = provenance(env_id or result.get("env_id"))
+    atomic_write_json(Path(run_dir) / "eval.json", result, indent=indent, end=end)
 
 
 def final_evaluation(cfg: DictConfig, run_dir: Path, spec: dict, model_path: Path) -> dict:

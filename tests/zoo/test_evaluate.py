@@ -55,6 +55,31 @@ def test_quad_suites_pin_the_movers(tmp_path):
     assert cells["level_4"] == {**trained_without, "level": 4, "movers": True}
 
 
+def test_result_files_carry_provenance_and_are_written_atomically(tmp_path, monkeypatch):
+    import navzoo
+    from navzoo.core import atomic
+    from navzoo.zoo.provenance import git_state
+
+    result, path = evaluate("nav_paper_small", {"kind": "go_to_goal"}, "g", episodes=1, workers=0, out_dir=tmp_path,
+                            progress=False)
+    record = json.loads(path.read_text())["provenance"]
+    assert record == result["provenance"]
+    assert set(record) == {"navzoo_version", "git_commit", "git_dirty", "env_id", "env_version", "python", "packages"}
+    assert record["navzoo_version"] == navzoo.__version__ and record["env_id"] == "DynamicObstacleNav-v0"
+    assert record["env_version"] == 0 and (record["git_commit"], record["git_dirty"]) == git_state()
+    assert set(record["packages"]) == {"gymnasium", "stable-baselines3", "torch", "pybullet"}
+    before = path.read_bytes()
+
+    def full_disk(src, dst):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(atomic.os, "replace", full_disk)  # a failed write keeps the previous file whole
+    with pytest.raises(OSError, match="g__seed0.json"):
+        evaluate("nav_paper_small", {"kind": "go_to_goal"}, "g", episodes=1, workers=0, out_dir=tmp_path,
+                 progress=False)
+    assert path.read_bytes() == before and not list(path.parent.glob("*.tmp"))
+
+
 def test_cell_metrics_on_hand_made_records():
     recs = [
         {"outcome": "success", "time": 10.0, "path_length": 5.0, "min_obstacle_dist": 0.5, "jerk": 1.0,
@@ -106,6 +131,12 @@ def test_trained_td3_from_run_folder(trained_run, tmp_path):
                  "--workers", "0", "--out-dir", str(tmp_path))
     path = tmp_path / "nav_paper_small" / "nav_risk.td3__seed0.json"
     assert path.is_file() and "written to" in out.stdout
+    record = json.loads(path.read_text())["provenance"]  # the command's file carries the provenance
+    assert record["env_id"] == "DynamicObstacleNav-v0" and record["env_version"] == 0 and record["navzoo_version"]
+    assert record["packages"]["stable-baselines3"] and "git_dirty" in record
+    # the run folder too: provenance.json when it was made, and a provenance field in eval.json
+    assert json.loads((trained_run / "provenance.json").read_text())["env_id"] == "DynamicObstacleNav-v0"
+    assert json.loads((trained_run / "eval.json").read_text())["provenance"]["env_version"] == 0
     spec, env_kwargs, name, seed = spec_from_run(trained_run)
     assert spec["algo"] == "stable_baselines3.TD3" and name == "nav_risk/td3" and env_kwargs["num_obstacles"] == 8
 

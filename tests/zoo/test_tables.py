@@ -94,3 +94,87 @@ def test_attitude_tables_from_the_committed_data(tmp_path):
     assert "| MLE with rejection | 2 | 2.37 (2.34, 2.40) | 1.16 (1.15, 1.16) |" in head and "[90 epochs]" not in head
     with pytest.raises(ValueError, match="attitude_static.json"):
         attitude.write(tmp_path)
+
+
+def test_collected_result_files_carry_the_run_folders_provenance(tmp_path):
+    from navzoo.zoo.provenance import provenance
+
+    run = fake_run(tmp_path / "runs", "quad/a3c", 0, [0.3, 0.4, 0.5])
+    (path,) = quad.collect([run], tmp_path / "results")
+    fallback = json.loads(path.read_text())["provenance"]  # a folder from before provenance.json
+    assert fallback["env_id"] == "QuadDepthAvoid-v1" and fallback["env_version"] == 1
+    assert fallback["git_commit"] is None and fallback["git_dirty"] is None and "no provenance.json" in fallback["note"]
+    record = {**provenance("QuadDepthAvoid-v1"), "git_commit": "ab" * 20, "git_dirty": False}
+    (run / "provenance.json").write_text(json.dumps(record))  # written by save_run_config when it trained
+    (path,) = quad.collect([run], tmp_path / "results")
+    assert json.loads(path.read_text())["provenance"] == record
+    assert quad.load_result(path)["provenance"] == record
+
+
+def _collect(tmp_path, name, seed, rates, env_id="QuadDepthAvoid-v1", dirty=False, movers=True):
+    run = fake_run(tmp_path / "runs", name, seed, rates, 5, movers=movers)
+    (run / "provenance.json").write_text(json.dumps({"env_id": env_id, "git_commit": "12345678901234",
+                                                     "git_dirty": dirty}))
+    return quad.collect([run], tmp_path / "results")
+
+
+def test_quad_seeds_of_different_env_versions_are_not_pooled(tmp_path, capsys):
+    for seed in (0, 1):
+        _collect(tmp_path, "quad/gru_a3c_cl", seed, [0.5] * 5, env_id="QuadDepthAvoid-v0")
+    _collect(tmp_path, "quad/gru_a3c_cl", 2, [1.0] * 5, env_id="QuadDepthAvoid-v1")
+    _collect(tmp_path, "quad/gru_a3c", 0, [0.5] * 5, env_id="QuadDepthAvoid-v1")
+    groups = quad.load_runs_of(tmp_path / "results")
+    assert "quad/gru_a3c_cl" not in groups and len(groups["quad/gru_a3c_cl [QuadDepthAvoid-v0]"]) == 2
+    assert "row quad/gru_a3c_cl not pooled" in capsys.readouterr().err
+    default = next(line for line in quad.headline_table(groups).splitlines() if line.startswith("| default"))
+    assert "| not pooled: 0.50 [0.30, 0.70], 2 seeds (0.50 / 0.50) on QuadDepthAvoid-v0; 1.00 [0.72, 1.00], 1 seed " \
+           "on QuadDepthAvoid-v1 | 0.50 [" in default
+    text = quad.write(tmp_path / "results").read_text()
+    assert "| quad/gru_a3c_cl [QuadDepthAvoid-v0] | 2 |" in text
+    assert "| quad/gru_a3c_cl [QuadDepthAvoid-v1] | 1 |" in text
+    assert "Not pooled: `quad/gru_a3c_cl [QuadDepthAvoid-v0]`" in text
+
+
+def test_quad_rows_from_a_dirty_tree_are_marked(tmp_path):
+    _collect(tmp_path, "quad/gru_a3c_cl", 0, [0.5] * 5, dirty=True)
+    _collect(tmp_path, "quad/gru_a3c_cl", 1, [0.5] * 5)
+    _collect(tmp_path, "quad/gru_a3c", 0, [0.5] * 5)
+    head = quad.headline(tmp_path / "results")
+    default = next(line for line in head.splitlines() if line.startswith("| default"))
+    assert "2 seeds (0.50 / 0.50) \u2020 |" in default and "| 0.50 [0.24, 0.76], 1 seed |" in default
+    assert "\u2020 built from a git tree with uncommitted changes" in head and "seed 0 (commit 1234567890)" in head
+    text = quad.write(tmp_path / "results").read_text()
+    assert "| quad/gru_a3c_cl \u2020 | 2 |" in text and "| quad/gru_a3c | 1 |" in text
+
+
+def test_attitude_tables_mark_a_file_from_a_dirty_tree(tmp_path):
+    for name in ("attitude_static.json", "attitude_flight.json"):
+        data = json.loads((ROOT / "results" / name).read_text())
+        (tmp_path / name).write_text(json.dumps({**data, "provenance": {"git_dirty": name == "attitude_flight.json",
+                                                                         "git_commit": "feedbeef0123"}}))
+    text = attitude.write(tmp_path).read_text()
+    assert "\u2020 `attitude_flight.json` was made from a git tree with uncommitted changes (commit feedbeef01)" in text
+    assert "attitude_static.json` was made" not in text
+    head = attitude.headline(tmp_path)
+    assert "over every IMU sample \u2020:" in head and "brackets):" in head
+
+
+def test_unusable_quad_and_attitude_files_are_named_or_skipped(tmp_path):
+    from navzoo.zoo.results import SkippedFiles
+
+    _collect(tmp_path, "quad/gru_a3c", 0, [0.5] * 5)
+    bad = tmp_path / "results" / quad.SUITE / "quad.a3c__seed0.json"
+    data = json.loads((tmp_path / "results" / quad.SUITE / "quad.gru_a3c__seed0.json").read_text())
+    del data["cells"]["after_2000"]["at_step"]
+    bad.write_text(json.dumps(data))
+    with pytest.raises(ValueError, match="quad.a3c__seed0.json"):
+        quad.load_runs_of(tmp_path / "results")
+    lines = []
+    skipped = SkippedFiles(warn=lines.append)
+    assert list(quad.load_runs_of(tmp_path / "results", on_error=skipped)) == ["quad/gru_a3c"]
+    assert list(skipped.files) == [bad] and len(lines) == 1 and str(bad) in lines[0]
+    (tmp_path / "attitude_flight.json").write_bytes(b"\0" * 100)
+    with pytest.raises(ValueError, match="attitude_flight.json"):
+        attitude.write(tmp_path)
+    assert attitude.write(tmp_path, on_error=skipped) is None and attitude.headline(tmp_path, on_error=skipped) is None
+    assert len(lines) == 2 and "attitude_flight.json" in lines[1]  # each file warned about once

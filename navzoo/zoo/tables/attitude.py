@@ -11,7 +11,9 @@ Data (written by the experiment scripts that train / fly, see ``experiments/atti
   LiDAR wall normals by DGSphere), per evaluation flight, and the calibration.
 
 Both tables sit beside the paper's numbers (its Tables on the synthetic test set and the
-flight). Written to ``results/tables/attitude.md``.
+flight). Written to ``results/tables/attitude.md``. A file that does not parse or lacks what
+its table needs raises ``ValueError`` naming it (or, with ``on_error``, is left out); a file
+whose provenance says it was made from a git tree with uncommitted changes gets a ``†`` note.
 """
 
 from __future__ import annotations
@@ -20,7 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from navzoo.zoo.results import RESULTS_DIR, read_json
+from navzoo.zoo.provenance import is_dirty
+from navzoo.zoo.results import RESULTS_DIR, OnError, load_checked
+from navzoo.zoo.tables.output import write_table
+from navzoo.zoo.tables.suites import DIRTY
 
 __all__ = ["static_table", "flight_table", "headline", "write"]
 
@@ -87,29 +92,64 @@ def _flight_notes(data: dict) -> str:
             f"regression: R = {reg['residual_var']:.2e} I (validation residuals).")
 
 
-def _load(results_dir: Path) -> tuple[dict | None, dict | None]:
+def _checked(render):
+    def check(path: Path, data) -> dict:
+        """``data`` when its tables can be made of it, else ``ValueError`` naming the file."""
+        try:
+            render(data)
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+            raise ValueError(f"result file {path} lacks what its table needs ({type(exc).__name__} {exc})") from None
+        return data
+    return check
+
+
+_check_static = _checked(lambda d: (static_table(d), _static_notes(d)))
+_check_flight = _checked(lambda d: (flight_table(d), _flight_notes(d), d["meta"]["eval_seeds"][0],
+                                    f"{d['meta']['flights']} {d['meta']['duration_s']:.0f}"))
+
+
+def _load(results_dir: Path, on_error: OnError | None = None) -> tuple[dict | None, dict | None]:
     static, flight = results_dir / "attitude_static.json", results_dir / "attitude_flight.json"
-    return (read_json(static) if static.is_file() else None, read_json(flight) if flight.is_file() else None)
+    return (load_checked(static, _check_static, on_error) if static.is_file() else None,
+            load_checked(flight, _check_flight, on_error) if flight.is_file() else None)
 
 
-def headline(results_dir: str | Path = RESULTS_DIR) -> str:
-    """The static rows without training variants, and the flight table (for the README)."""
-    static, flight = _load(Path(results_dir))
+def _mark(data: dict) -> str:
+    return f" {DIRTY}" if is_dirty(data) else ""
+
+
+def _dirty_note(data: dict, name: str) -> list[str]:
+    if not is_dirty(data):
+        return []
+    prov = data["provenance"]
+    commit = f" (commit {str(prov['git_commit'])[:10]})" if prov.get("git_commit") else ""
+    return ["", f"{DIRTY} `{name}` was made from a git tree with uncommitted changes{commit}."]
+
+
+def headline(results_dir: str | Path = RESULTS_DIR, on_error: OnError | None = None) -> str | None:
+    """The static rows without training variants, and the flight table (for the README); None when there is
+    no usable file (with ``on_error``)."""
+    static, flight = _load(Path(results_dir), on_error)
     parts = []
     if static:
-        parts += ["Static test frames, MAE in degrees (mean over training seeds, per seed in brackets):", "",
-                  static_table(static, variants=False)]
+        parts += [f"Static test frames, MAE in degrees (mean over training seeds, per seed in brackets)"
+                  f"{_mark(static)}:", "",
+                  static_table(static, variants=False), *_dirty_note(static, "attitude_static.json")]
     if flight:
         parts += ["", f"Flight: {flight['meta']['flights']} flights of {flight['meta']['duration_s']:.0f} s, "
-                  "MAE in degrees over every IMU sample:", "", flight_table(flight)]
-    return "\n".join(parts).strip()
+                  f"MAE in degrees over every IMU sample{_mark(flight)}:", "",
+                  flight_table(flight), *_dirty_note(flight, "attitude_flight.json")]
+    return "\n".join(parts).strip() or None
 
 
-def write(results_dir: str | Path = RESULTS_DIR) -> Path:
-    """``<results_dir>/tables/attitude.md`` from the two JSON files."""
+def write(results_dir: str | Path = RESULTS_DIR, on_error: OnError | None = None) -> Path | None:
+    """``<results_dir>/tables/attitude.md`` from the two JSON files (None when, with ``on_error``, neither is
+    usable)."""
     results_dir = Path(results_dir)
-    static, flight = _load(results_dir)
+    static, flight = _load(results_dir, on_error)
     if static is None and flight is None:
+        if on_error is not None:
+            return None
         raise ValueError(f"neither {results_dir / 'attitude_static.json'} nor attitude_flight.json exists")
     lines = ["# Attitude: gravity from images, and gyro fusion", ""]
     if static:
@@ -118,7 +158,8 @@ def write(results_dir: str | Path = RESULTS_DIR) -> Path:
                   "validation 1,000 seed 1), 30 training epochs unless a row says otherwise. MAE in degrees, mean "
                   "over training seeds (per-seed values in brackets). Built by `navzoo leaderboard` from "
                   "`results/attitude_static.json` (made by `python experiments/attitude/static_table.py`).", "",
-                  static_table(static), "", _static_notes(data=static), "",
+                  static_table(static), *_dirty_note(static, "attitude_static.json"), "",
+                  _static_notes(data=static), "",
                   "![test frames: true horizon red, MLE estimate green](../figures/attitude_static_frames.png)", ""]
     if flight:
         meta = flight["meta"]
@@ -129,9 +170,6 @@ def write(results_dir: str | Path = RESULTS_DIR) -> Path:
                   "over every IMU sample, mean over flights; final = error at the end of the flight. Built by "
                   "`navzoo leaderboard` from `results/attitude_flight.json` (made by "
                   "`python experiments/attitude/flight_table.py`).", "",
-                  flight_table(flight), "", _flight_notes(flight), "",
+                  flight_table(flight), *_dirty_note(flight, "attitude_flight.json"), "", _flight_notes(flight), "",
                   "![estimated vs true attitude](../figures/attitude_flight.png)", ""]
-    out = results_dir / "tables" / "attitude.md"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text("\n".join(lines))
-    return out
+    return write_table(results_dir / "tables" / "attitude.md", "\n".join(lines))

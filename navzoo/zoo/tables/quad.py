@@ -14,7 +14,12 @@ Tables (``results/tables/quad.md``), success pooled over seeds with a 95 % Wilso
 * every canonical row at every milestone, and a plot of the curves.
 
 Adding runs: ``python -m navzoo.zoo.tables.quad --runs runs/quad/gru_a3c_cl/0 ...`` turns
-finished run folders into result files, then ``navzoo leaderboard`` rebuilds the tables.
+finished run folders into result files, then ``navzoo leaderboard`` rebuilds the tables. A
+result file records the provenance of its run (the run folder's ``provenance.json``, written
+when it trained; when the folder predates it, the collecting process's versions with the
+git state unknown). Seeds pool only within
+one env id (a row whose files name several is tabled per env id, "not pooled" in the
+headline), and rows with a file from a dirty git tree are marked ``†`` (``tables.suites``).
 """
 
 from __future__ import annotations
@@ -26,8 +31,22 @@ from pathlib import Path
 
 import numpy as np
 
-from navzoo.zoo.results import AVERAGED_SUFFIX, LEGACY_NAMES, RESULTS_DIR, canonical_name, read_json, result_path
+from navzoo.core.atomic import atomic_write_json
+from navzoo.zoo.provenance import env_of, provenance
+from navzoo.zoo.results import (
+    AVERAGED_SUFFIX,
+    LEGACY_NAMES,
+    RESULTS_DIR,
+    OnError,
+    canonical_name,
+    load_checked,
+    read_json,
+    result_path,
+    warn,
+)
+from navzoo.zoo.tables.output import save_figure, write_table
 from navzoo.zoo.tables.stats import fmt_interval, pooled_rate
+from navzoo.zoo.tables.suites import dirty_name, row_notes, split_by_env
 
 __all__ = ["SUITE", "PAPER_TOP", "load_result", "load_runs_of", "result_file", "pooled", "headline_table",
            "milestone_table", "plot_curves", "write", "main"]
@@ -46,27 +65,54 @@ EXTRA_ROWS = {  # headline rows with a GRU-A3C + CL variant only
 }
 
 
+def _as_run(path: Path, data) -> dict:
+    if not isinstance(data, dict) or data.get("suite") != SUITE:
+        suite = data.get("suite") if isinstance(data, dict) else None
+        raise ValueError(f"{path}: suite {suite!r} is not {SUITE!r}")
+    try:
+        evaluations = [{"milestone": int(key.removeprefix("after_")), "success_rate": float(c["success_rate"]),
+                        "return": c["return"], "at_episode": c["at_episode"], "at_step": c["at_step"],
+                        "successes": [o["outcome"] == "success" for o in c["raw"]]}
+                       for key, c in data["cells"].items()]
+        prov = data.get("provenance")
+        return {"experiment": canonical_name(data["experiment"]), "seed": int(data["seed"]),
+                "env_id": env_of(data), "level": data["eval_level"], "movers": bool(data.get("movers", True)),
+                "provenance": prov if isinstance(prov, dict) else None,
+                "evaluations": sorted(evaluations, key=lambda e: e["milestone"])}
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise ValueError(f"result file {path} is not a {SUITE} result (missing or bad field: "
+                         f"{type(exc).__name__} {exc})") from None
+
+
 def load_result(path: Path) -> dict:
-    """A result file as a run: experiment (canonical name), seed, movers, evaluations per milestone."""
-    data = read_json(path)
-    if data.get("suite") != SUITE:
-        raise ValueError(f"{path}: suite {data.get('suite')!r} is not {SUITE!r}")
-    evaluations = [{"milestone": int(key.removeprefix("after_")), "success_rate": c["success_rate"],
-                    "return": c["return"], "at_episode": c["at_episode"], "at_step": c["at_step"],
-                    "successes": [o["outcome"] == "success" for o in c["raw"]]}
-                   for key, c in data["cells"].items()]
-    return {"experiment": canonical_name(data["experiment"]), "seed": int(data["seed"]), "env_id": data["env_id"],
-            "level": data["eval_level"], "movers": bool(data.get("movers", True)),
-            "evaluations": sorted(evaluations, key=lambda e: e["milestone"])}
+    """A result file as a run: experiment (canonical name), seed, env id, movers, provenance, evaluations per
+    milestone; ``ValueError`` naming the file when it is not one."""
+    return _as_run(path, read_json(path))
 
 
-def load_runs_of(results_dir: str | Path = RESULTS_DIR) -> dict[str, list[dict]]:
-    """{experiment: [run per seed]} from ``<results_dir>/quad_top_level/*.json``."""
+def load_runs_of(results_dir: str | Path = RESULTS_DIR, on_error: OnError | None = None,
+                 warn_with=warn) -> dict[str, list[dict]]:
+    """{experiment: [run per seed]} from ``<results_dir>/quad_top_level/*.json``.
+
+    An unusable file raises ``ValueError`` naming it, or is handed to ``on_error`` and left
+    out. A row whose files name different env ids is split, ``<row> [<env id>]``
+    (``tables.suites.split_by_env``; ``warn_with`` gets its warning)."""
     groups: dict[str, list[dict]] = defaultdict(list)
     for path in sorted((Path(results_dir) / SUITE).glob("*.json")):
-        run = load_result(path)
-        groups[run["experiment"]].append(run)
-    return dict(groups)
+        run = load_checked(path, _as_run, on_error)
+        if run is not None:
+            groups[run["experiment"]].append(run)
+    return split_by_env(dict(groups), env_of, where=SUITE, warn_with=warn_with)
+
+
+def split_rows(groups: dict[str, list[dict]], name: str) -> list[tuple[str, str]]:
+    """[(row, env id)] of the rows ``name`` was split into because its files name different env ids."""
+    return [(row, row[len(name) + 2:-1]) for row in groups if row.startswith(name + " [") and row.endswith("]")]
+
+
+def expand(groups: dict[str, list[dict]], names: list[str]) -> list[str]:
+    """``names`` present in ``groups``, each split row in the place of the row it came from."""
+    return [row for n in names for row in ([n] if n in groups else [r for r, _ in split_rows(groups, n)])]
 
 
 def load_run_folder(run: Path) -> list[dict]:
@@ -77,12 +123,30 @@ def load_run_folder(run: Path) -> list[dict]:
     evaluations = json.loads((run / "evaluations.json").read_text())
     movers = bool(OmegaConf.select(cfg, "env.kwargs.movers", default=True))  # the env's default: level 4 has movers
     raw = {"experiment": str(cfg.name), "seed": int(cfg.seed), "env_id": str(cfg.env.id),
-           "level": cfg.agent.evaluation.level, "movers": movers, "evaluations": evaluations}
+           "level": cfg.agent.evaluation.level, "movers": movers, "evaluations": evaluations,
+           "provenance": _run_provenance(run, str(cfg.env.id))}
     averaged = [{**e["averaged"], **{k: e[k] for k in ("milestone", "at_episode", "at_step")}}
                 for e in evaluations if "averaged" in e]
     if not averaged:
         return [raw]
     return [raw, {**raw, "experiment": raw["experiment"] + AVERAGED_SUFFIX, "evaluations": averaged}]
+
+
+def _run_provenance(run: Path, env_id: str) -> dict:
+    """The run folder's ``provenance.json`` (the code that trained and evaluated it).
+
+    A folder without one (it predates provenance) gets this process's versions with the git
+    state unknown (``None``): the collecting tree's state says nothing about the training's."""
+    path = run / "provenance.json"
+    if path.is_file():
+        try:
+            data = read_json(path)
+        except ValueError:
+            data = None
+        if isinstance(data, dict):
+            return data
+    return {**provenance(env_id), "git_commit": None, "git_dirty": None,
+            "note": "the run folder has no provenance.json: versions of the collecting process, git state unknown"}
 
 
 def finished(run: Path) -> bool:
@@ -97,7 +161,8 @@ def finished(run: Path) -> bool:
 
 
 def result_file(run: dict) -> dict:
-    """A leaderboard-format result: one cell per milestone, raw outcomes success / failure."""
+    """A leaderboard-format result: one cell per milestone, raw outcomes success / failure, and the run's
+    ``provenance`` when it has one."""
     movers = run.get("movers", True)
     world = "" if movers else " without the movers (movers=False)"
     cells = {}
@@ -110,7 +175,8 @@ def result_file(run: dict) -> dict:
     return {"suite": SUITE, "env_id": run["env_id"], "experiment": run["experiment"], "seed": run["seed"],
             "episodes_per_cell": len(run["evaluations"][0]["successes"]) if run["evaluations"] else 0,
             "eval_level": run["level"], "movers": movers, "cells": cells,
-            "note": f"success on the top level{world} after N training episodes (evaluator, seeds from 5,000,000)"}
+            "note": f"success on the top level{world} after N training episodes (evaluator, seeds from 5,000,000)",
+            **({"provenance": run["provenance"]} if run.get("provenance") else {})}
 
 
 def pooled(seed_runs: list[dict], milestone: int) -> tuple[float, float, float] | None:
@@ -130,7 +196,17 @@ def _headline_cell(seed_runs: list[dict] | None) -> str:
     text = f"{fmt_interval(pooled(seed_runs, FINAL))}, {n} seed{'s' * (n > 1)}"
     if 1 < n <= 4:
         text += " (" + " / ".join(f"{_final([r]):.2f}" for r in sorted(seed_runs, key=lambda r: r["seed"])) + ")"
-    return text
+    return dirty_name(text, seed_runs)
+
+
+def _cell(groups: dict[str, list[dict]], name: str) -> str:
+    """A headline cell: the row pooled, or, when its files name different env ids, each env id's apart."""
+    if name in groups:
+        return _headline_cell(groups[name])
+    split = split_rows(groups, name)
+    if split:
+        return "not pooled: " + "; ".join(f"{_headline_cell(groups[row])} on {env}" for row, env in split)
+    return "-"
 
 
 def headline_table(groups: dict[str, list[dict]]) -> str:
@@ -139,7 +215,7 @@ def headline_table(groups: dict[str, list[dict]]) -> str:
     lines = [f"| world (success on level 4 after {FINAL:,} episodes) | GRU-A3C + CL | GRU-A3C | A3C |",
              "|---|---|---|---|"]
     for world, names in WORLDS.items():
-        lines.append(f"| {world} | " + " | ".join(_headline_cell(groups.get(n)) for n in names) + " |")
+        lines.append(f"| {world} | " + " | ".join(_cell(groups, n) for n in names) + " |")
         present = [groups[n] for n in names if n in groups]
         shared = set.intersection(*({r["seed"] for r in rs} for rs in present)) if present else set()
         if any(len(rs) > len(shared) for rs in present) and shared:
@@ -149,9 +225,14 @@ def headline_table(groups: dict[str, list[dict]]) -> str:
             lines.append(f"| {world.split(' (')[0]}, {label} (shared by the three columns) | " + " | ".join(
                 _headline_cell([r for r in groups.get(n, []) if r["seed"] in shared]) for n in names) + " |")
     for label, name in EXTRA_ROWS.items():
-        if name in groups:
-            lines.append(f"| {label} | {_headline_cell(groups[name])} | - | - |")
+        if name in groups or split_rows(groups, name):
+            lines.append(f"| {label} | {_cell(groups, name)} | - | - |")
     return "\n".join(lines)
+
+
+def headline_rows(groups: dict[str, list[dict]]) -> list[str]:
+    """The rows the headline table shows (split rows in the place of theirs)."""
+    return expand(groups, [n for names in WORLDS.values() for n in names] + list(EXTRA_ROWS.values()))
 
 
 def milestone_table(groups: dict[str, list[dict]], names: list[str]) -> str:
@@ -163,8 +244,8 @@ def milestone_table(groups: dict[str, list[dict]], names: list[str]) -> str:
     for n in present:
         rs = groups[n]
         world = "" if all(r.get("movers", True) for r in rs) else " (no movers)"
-        lines.append(f"| {n}{world} | {len(rs)} | " + " | ".join(fmt_interval(pooled(rs, m)) for m in milestones)
-                     + " |")
+        lines.append(f"| {dirty_name(n + world, rs)} | {len(rs)} | "
+                     + " | ".join(fmt_interval(pooled(rs, m)) for m in milestones) + " |")
     return "\n".join(lines)
 
 
@@ -195,26 +276,32 @@ def plot_curves(groups: dict[str, list[dict]], names: list[str], path: Path) -> 
     ax.legend(fontsize=7, loc="upper left")
     ax.set_title("QuadDepthAvoid: top-level success (mean, min-max over seeds)", fontsize=10)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
-def headline(results_dir: str | Path = RESULTS_DIR) -> str:
-    """The headline table alone (for the README)."""
-    return headline_table(load_runs_of(results_dir))
+def _headline_with_notes(groups: dict[str, list[dict]]) -> str:
+    notes = row_notes({n: groups[n] for n in headline_rows(groups)})
+    return "\n".join([headline_table(groups), *(["", *notes] if notes else [])])
 
 
-def write(results_dir: str | Path = RESULTS_DIR) -> Path:
-    """``<results_dir>/tables/quad.md`` and ``<results_dir>/plots/quad_top_level_curve.png``."""
+def headline(results_dir: str | Path = RESULTS_DIR, groups: dict[str, list[dict]] | None = None) -> str:
+    """The headline table (for the README), with its footnotes when a row is split or marked dirty.
+
+    ``groups``: :func:`load_runs_of` already read (else read here)."""
+    return _headline_with_notes(load_runs_of(results_dir) if groups is None else groups)
+
+
+def write(results_dir: str | Path = RESULTS_DIR, groups: dict[str, list[dict]] | None = None) -> Path:
+    """``<results_dir>/tables/quad.md`` and ``<results_dir>/plots/quad_top_level_curve.png``.
+
+    ``groups``: :func:`load_runs_of` already read (else read here)."""
     results_dir = Path(results_dir)
-    groups = load_runs_of(results_dir)
+    groups = load_runs_of(results_dir) if groups is None else groups
     if not groups:
         raise ValueError(f"no result files under {results_dir / SUITE}")
-    rows = [n for n in ROWS if n in groups]
-    rows += [n + AVERAGED_SUFFIX for n in ROWS if n + AVERAGED_SUFFIX in groups]
-    plot = plot_curves(groups, [n for n in ROWS if n in groups], results_dir / "plots" / f"{SUITE}_curve.png")
+    rows = expand(groups, ROWS) + expand(groups, [n + AVERAGED_SUFFIX for n in ROWS])
+    notes = row_notes({n: groups[n] for n in rows})
+    plot = plot_curves(groups, expand(groups, ROWS), results_dir / "plots" / f"{SUITE}_curve.png")
     episodes = len(next(iter(groups.values()))[0]["evaluations"][0]["successes"])
     text = "\n".join([
         "# QuadDepthAvoid: success on level 4 after N training episodes", "",
@@ -223,16 +310,13 @@ def write(results_dir: str | Path = RESULTS_DIR) -> Path:
         "from 5,000,000). The paper reports 0.72 for GRU-A3C + CL after 5,000 episodes. The files name "
         "`QuadDepthAvoid-v0`; which rows were flown on v0's images and which on v1's is on the env's docs page "
         "(Versions).", "",
-        "## Headline", "", headline_table(groups), "",
+        "## Headline", "", _headline_with_notes(groups), "",
         "## Every canonical row", "",
         "`<row>_averaged`: the same runs' milestones played with their weight average "
         "(`weight_averaging`); training is unchanged.", "",
-        milestone_table(groups, rows), "",
+        milestone_table(groups, rows), "", *([*notes, ""] if notes else []),
         f"![success on level 4 vs training episodes](../plots/{plot.name})", ""])
-    out = results_dir / "tables" / "quad.md"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
-    return out
+    return write_table(results_dir / "tables" / "quad.md", text)
 
 
 def collect(folders: list[Path], results_dir: str | Path = RESULTS_DIR) -> list[Path]:
@@ -243,9 +327,7 @@ def collect(folders: list[Path], results_dir: str | Path = RESULTS_DIR) -> list[
             raise ValueError(f"{folder}: its evaluations stop short of its config's last milestone (not finished)")
         for run in load_run_folder(folder):
             path = result_path(results_dir, SUITE, run["experiment"], run["seed"])
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(result_file(run), indent=2) + "\n")
-            paths.append(path)
+            paths.append(atomic_write_json(path, result_file(run), indent=2))
     return paths
 
 

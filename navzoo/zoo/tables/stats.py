@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-__all__ = ["wilson", "pooled_rate", "bootstrap_interval", "fmt_interval"]
+__all__ = ["wilson", "pooled_rate", "iqm", "bootstrap_interval", "fmt_interval"]
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -24,6 +24,21 @@ def pooled_rate(outcomes: list[bool]) -> tuple[float, float, float] | None:
     if not outcomes:
         return None
     return (float(np.mean(outcomes)), *wilson(int(sum(outcomes)), len(outcomes)))
+
+
+def iqm(scores: np.ndarray) -> float:
+    """Interquartile mean of a (runs, tasks) score matrix: the number ``rliable.metrics.aggregate_iqm`` gives.
+
+    The same computation as scipy's ``trim_mean(scores, 0.25, axis=None)`` (which rliable
+    calls), partition and slice included, so the result is bit for bit the same (a test
+    checks it), without scipy's argument-checking wrapper: that wrapper was ~85 % of a
+    leaderboard rebuild (the bootstrap evaluates the IQM 2,000 times per interval)."""
+    a = np.ravel(np.asarray(scores, dtype=float))
+    if a.size == 0 or np.isnan(a).any():
+        return math.nan
+    low = int(0.25 * a.size)
+    kept = np.partition(a, (low, a.size - low - 1))[low:a.size - low]
+    return np.float64(np.add.reduce(kept) / kept.size)  # what np.mean computes, without its dispatch
 
 
 def bootstrap_interval(scores: np.ndarray, aggregate, reps: int, seed: int) -> tuple[float, float, float]:
