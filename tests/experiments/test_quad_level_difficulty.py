@@ -17,7 +17,8 @@ def write_result(root, experiment, seed, cells):
     folder = root / "quad_levels"
     folder.mkdir(parents=True, exist_ok=True)
     body = {"suite": "quad_levels", "experiment": experiment, "seed": seed,
-            "cells": {c: {"raw": raw} for c, raw in cells.items()}}
+            "cells": {c: {"success_rate": sum(r["outcome"] == "success" for r in raw) / len(raw), "raw": raw}
+                      for c, raw in cells.items()}}
     (folder / f"{experiment}__seed{seed}.json").write_text(json.dumps(body))
 
 
