@@ -12,6 +12,7 @@ here is written atomically. A rerun with ``resume=true`` of a finished run retur
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
@@ -62,10 +63,20 @@ def finished_result(cfg: DictConfig, run_dir: Path, budget_met) -> dict | None:
     """The ``eval.json`` of a complete run that ``cfg`` resumes, else None.
 
     Complete: ``eval.json`` exists and the trainer's budget is met (``budget_met``, truthy).
+    An ``eval.json`` that does not parse (damaged after it was written) is reported and the
+    run is treated as unfinished: the trainer finds its budget met and evaluates again.
     """
-    if cfg.resume and (run_dir / "eval.json").exists() and budget_met:
+    path = run_dir / "eval.json"
+    if cfg.resume and path.exists() and budget_met:
+        try:
+            result = json.loads(path.read_text(encoding="utf-8"))
+            if not isinstance(result, dict):
+                raise ValueError(f"holds a {type(result).__name__}, not an object")
+        except (UnicodeDecodeError, ValueError) as exc:
+            print(f"{path} does not parse ({exc}); evaluating the final model again", file=sys.stderr)
+            return None
         print(f"run {run_dir} is complete; nothing to do (resume=false starts it over)")
-        return json.loads((run_dir / "eval.json").read_text())
+        return result
     return None
 
 

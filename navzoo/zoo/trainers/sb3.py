@@ -184,6 +184,7 @@ def run_sb3_training(cfg: DictConfig) -> dict:
     callbacks = CallbackList([StopOnSignal(request), *callbacks])
     t0 = time.perf_counter()
     fresh = loaded is None
+    trained = False  # did this session call learn (a rerun of a run whose budget is met does not)
     for k in range(stage, len(stages)):
         end, kwargs = stages[k]
         if k > stage:  # next curriculum stage: same model and replay buffer, new worlds
@@ -209,9 +210,10 @@ def run_sb3_training(cfg: DictConfig) -> dict:
             print(f"\n{request.name or 'interrupted'}: checkpoint written to {path} at step {model.num_timesteps}; "
                   "rerun the same command to resume", file=sys.stderr)
             raise SystemExit(request.exit_code)
-        fresh = False
+        fresh, trained = False, True
     train_seconds = time.perf_counter() - t0
-    checkpoints.save_now()
+    if trained:  # else the loaded checkpoint set already holds this step count
+        checkpoints.save_now()
     save_model(model, final_path)
     vecnorm = None
     if isinstance(model.get_vec_normalize_env(), VecNormalize):
