@@ -10,6 +10,10 @@
 when done, ``eval.json``. Rerunning the same command resumes from the newest checkpoint
 (``resume=false`` starts over); a finished run is left as it is. Ctrl-C writes a checkpoint
 before stopping.
+
+The config is typed (``navzoo.zoo.schema``): a wrong type or an unknown key in an override or
+a preset (``seed=abc``, ``env.n_envs=2.7``, ``callbacks.bogus=1``), or a bool override other
+than ``true`` / ``false`` (``resume=off``), fails before hydra makes the run folder.
 """
 
 from __future__ import annotations

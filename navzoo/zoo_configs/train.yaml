@@ -2,7 +2,8 @@
 #   navzoo train experiment=nav_risk/td3 seed=3
 #   navzoo train -m seed=0,1,2      (parallel with the joblib launcher; hydra/launcher=navzoo_slurm for SLURM)
 defaults:
-  - _self_  # first: the groups and the experiment preset override the values below
+  - /schema/train@_here_  # the types of every key (navzoo.zoo.schema): a bad override fails before any run folder
+  - _self_  # before the groups: they and the experiment preset override the values below
   - env: nav2d
   - agent: td3
   - wrappers: none
@@ -27,6 +28,9 @@ hydra:
   sweep:
     dir: ${run_root}/${name}
     subdir: ${seed}
+  callbacks:
+    check_overrides:  # bool keys take true or false only (not off/no/0); swept values fit the schema
+      _target_: navzoo.zoo.schema.OverrideCheck
 # training curriculum of worlds: [{until: fraction of total_timesteps, kwargs: {env keywords}}, ...];
 # the last stage is the experiment's env itself. Empty: no curriculum.
 curriculum: []

@@ -1,4 +1,7 @@
 # A3C ablation: the GRU replaced by a dense layer of the same width
+defaults:  # typed by navzoo.zoo.schema
+  - /schema/agent/a3c@_here_
+  - _self_
 name: a3c
 kind: a3c                 # trained by navzoo.zoo.train_a3c, not by SB3
 total_episodes: 5000

@@ -1,4 +1,7 @@
 # Gravity CNN (the attitude paper's network, MLE or regression head), trained by navzoo.zoo.trainers.supervised
+defaults:  # typed by navzoo.zoo.schema
+  - /schema/agent/gravity_cnn@_here_
+  - _self_
 name: gravity_cnn
 kind: gravity_cnn
 model:                     # navzoo.estimators.attitude.gravity_net.GravityNet keywords

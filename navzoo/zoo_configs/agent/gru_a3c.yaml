@@ -1,4 +1,7 @@
 # GRU-A3C (docs/papers/quad_gru_a3c.md): asynchronous CPU workers, GRU(256) core, shared Adam
+defaults:  # typed by navzoo.zoo.schema
+  - /schema/agent/gru_a3c@_here_
+  - _self_
 name: gru_a3c
 kind: a3c                 # trained by navzoo.zoo.train_a3c, not by SB3
 total_episodes: 5000

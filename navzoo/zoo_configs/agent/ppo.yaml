@@ -1,3 +1,6 @@
+defaults:  # typed by navzoo.zoo.schema
+  - /schema/agent/sb3@_here_
+  - _self_
 name: ppo
 total_timesteps: 500000
 action_noise_sigma: 0.0

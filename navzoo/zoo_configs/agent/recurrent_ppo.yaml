@@ -1,4 +1,7 @@
 # sb3-contrib RecurrentPPO (LSTM policy)
+defaults:  # typed by navzoo.zoo.schema
+  - /schema/agent/sb3@_here_
+  - _self_
 name: recurrent_ppo
 total_timesteps: 500000
 action_noise_sigma: 0.0

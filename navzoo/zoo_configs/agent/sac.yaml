@@ -1,3 +1,6 @@
+defaults:  # typed by navzoo.zoo.schema
+  - /schema/agent/sb3@_here_
+  - _self_
 name: sac
 total_timesteps: 200000
 action_noise_sigma: 0.0

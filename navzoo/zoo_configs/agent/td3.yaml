@@ -1,4 +1,7 @@
 # stable-baselines3 TD3 (the paper's algorithm; actor and critic lr 1e-3)
+defaults:  # typed by navzoo.zoo.schema
+  - /schema/agent/sb3@_here_
+  - _self_
 name: td3
 total_timesteps: 200000
 action_noise_sigma: 0.1

@@ -1,4 +1,7 @@
 # evaluation during training, checkpoints and logging
+defaults:  # typed by navzoo.zoo.schema
+  - /schema/callbacks/callbacks@_here_
+  - _self_
 eval_freq: 20000          # env steps between evaluations
 n_eval_episodes: 20
 eval_seed: 5000000        # evaluation episodes use seeds from here on (disjoint from training seeds)

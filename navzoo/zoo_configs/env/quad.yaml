@@ -1,4 +1,7 @@
 # QuadDepthAvoid-v1; kwargs are QuadConfig keys (validated by the env)
+defaults:  # typed by navzoo.zoo.schema
+  - /schema/env/vec_env@_here_
+  - _self_
 id: QuadDepthAvoid-v1
 n_envs: 2                 # SB3 baselines only; A3C runs one env per worker
 kwargs:
