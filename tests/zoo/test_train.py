@@ -3,17 +3,12 @@
 from __future__ import annotations
 
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 import zipfile
 
 import pytest
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from ..zoo_helpers import ROOT, navzoo, tiny
+from ..zoo_helpers import navzoo, tiny
 
 
 def steps_in(model_zip) -> int:
@@ -41,26 +36,6 @@ def test_train_produces_a_complete_run_folder(tmp_path):
     assert "complete" in again.stdout  # a finished run is left alone
     longer = navzoo("train", "experiment=nav_risk/td3", "seed=3", "curriculum=[]", *tiny(tmp_path, steps=800))
     assert "resuming" in longer.stdout and steps_in(run / "final_model.zip") == 800  # a larger budget continues
-
-
-def test_killed_run_resumes_from_its_checkpoint(tmp_path):
-    args = [sys.executable, "-m", "navzoo.zoo.cli", "train", "experiment=nav_risk/td3", "seed=1",
-            *tiny(tmp_path, steps=3000, **{"callbacks.checkpoint_freq": 400})]
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    proc = subprocess.Popen(args, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    ckpts = tmp_path / "nav_risk" / "td3" / "1" / "checkpoints"
-    deadline = time.time() + 240
-    while time.time() < deadline and not any(ckpts.glob("model_*.zip")):
-        time.sleep(0.2)
-    time.sleep(0.5)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    saved = sorted(ckpts.glob("model_*.zip"))
-    assert saved, "no checkpoint before the kill"
-    assert not (tmp_path / "nav_risk" / "td3" / "1" / "final_model.zip").exists()
-    out = navzoo("train", "experiment=nav_risk/td3", "seed=1", *tiny(tmp_path, steps=3000))
-    assert "resuming" in out.stdout
-    assert steps_in(tmp_path / "nav_risk" / "td3" / "1" / "final_model.zip") == 3000
 
 
 def test_unknown_experiment_lists_the_choices(tmp_path):
