@@ -31,7 +31,15 @@ HERE = Path(__file__).resolve().parent
 # package -> (files mutated, tests run against them)
 PACKAGES = {
     "core": (["navzoo/core/*"], ["tests/core"]),
-    "nav2d": (["navzoo/envs/nav2d/*"], ["tests/envs/test_nav2d_*.py", "tests/envs/test_reward_terms.py"]),
+    # nav2d leaves out the two soak tests (33 s and 11 s of the ~51 s that every engine mutant would cost):
+    # 10,000 random steps without NaN, and the 4-world 400-step vector replay (test_nav2d_short_replay.py, 2
+    # worlds and 90 steps, stands in for it)
+    "nav2d": (["navzoo/envs/nav2d/*"], ["tests/envs/test_nav2d_*.py", "tests/envs/test_reward_terms.py",
+                                        "tests/envs/test_misuse.py",
+                                        "--deselect",
+                                        "tests/envs/test_nav2d_env.py::test_ten_thousand_random_steps_without_nan",
+                                        "--deselect",
+                                        "tests/envs/test_nav2d_vector.py::test_env_i_replays_single_env_seeded_with_seed_plus_i"]),
     "estimators": (["navzoo/estimators/*"], ["tests/estimators"]),
     "wrappers": (["navzoo/wrappers/*"], ["tests/wrappers"]),
 }
@@ -44,10 +52,15 @@ COLUMNS = ["killed", "survived", "no tests", "timeout", "suspicious", "segfault"
 
 
 def tests_of(package: str) -> list[str]:
-    out = []
-    for pattern in PACKAGES[package][1]:
-        out += sorted(glob.glob(pattern, root_dir=ROOT)) if "*" in pattern else [pattern]
-    return [t for t in out if (ROOT / t).exists()]
+    out, args = [], list(PACKAGES[package][1])
+    while args:
+        pattern = args.pop(0)
+        if pattern.startswith("-"):  # a pytest option and its value (--deselect path::test)
+            out += [pattern, args.pop(0)]
+        else:
+            out += [t for t in (sorted(glob.glob(pattern, root_dir=ROOT)) if "*" in pattern else [pattern])
+                    if (ROOT / t).exists()]
+    return out
 
 
 def mutants_dir(package: str) -> Path:
