@@ -104,3 +104,26 @@ def test_integer_labels_come_back_as_float(image):
         assert lab.dtype == np.float64 and lab.tolist() == [0.0, 0.0, -1.0]
     _, lab = hflip(image, [0, 1, -1])
     assert lab.dtype == np.float64 and lab.tolist() == [0.0, -1.0, -1.0]
+
+
+@pytest.mark.parametrize("kwargs", [{"max_pitch_deg": 0.0}, {"max_roll_deg": 0.0, "max_pitch_deg": 0.0},
+                                    {"flip_p": 0.0}, {}])
+def test_random_augment_draws_exactly_the_documented_numbers(image, kwargs):
+    rng = np.random.default_rng(7)
+    random_augment(image, G, rng, **kwargs)
+    ref = np.random.default_rng(7)
+    if kwargs.get("flip_p", 0.5) > 0:
+        ref.random()
+    if kwargs.get("max_roll_deg", 10.0) > 0:
+        ref.uniform()
+    if kwargs.get("max_pitch_deg", 10.0) > 0:
+        ref.uniform()
+    assert rng.random() == ref.random()  # the caller's generator is advanced by those draws only
+
+
+def test_random_augment_passes_the_border_mode_on():
+    white = np.full((H, W, 3), 255, np.uint8)
+    for kwargs in ({"max_pitch_deg": 0.0}, {"max_roll_deg": 0.0}):
+        out, _ = random_augment(white, G, np.random.default_rng(3), flip_p=0.0, border_mode=cv2.BORDER_CONSTANT,
+                                **kwargs)
+        assert np.any(out == 0)  # black corners from the constant border

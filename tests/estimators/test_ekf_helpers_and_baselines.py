@@ -13,6 +13,7 @@ from navzoo.estimators.attitude.ekf import (
     STANDARD_GRAVITY,
     AttitudeEKF,
     GyroAccEKF,
+    GyroIntegrator,
     accel_gravity_cov,
     accel_to_gravity,
     integrate_gyro,
@@ -116,3 +117,44 @@ def test_sequence_helpers_start_from_the_given_attitude_and_pass_kwargs():
         assert accepted[k] == f.update_accel(acc[k])
         assert (r[k], p[k]) == (f.roll, f.pitch)
     assert accepted.dtype == np.bool_ and accepted.sum() == n - 1 and not accepted[7]
+
+
+@pytest.mark.parametrize(
+    ("P0", "message"),
+    [(np.eye(3), "P0 must be a 2x2 matrix, got shape (3, 3)"),
+     ([[np.nan, 0.0], [0.0, 1.0]], "P0 must be finite, got [[nan, 0.0], [0.0, 1.0]]"),
+     ([[1.0, 0.5], [0.0, 1.0]], "P0 must be symmetric, got [[1.0, 0.5], [0.0, 1.0]]"),
+     ([[0.5, 1e-9 + 1e-17], [0.0, 0.5]], f"P0 must be symmetric, got {[[0.5, 1e-9 + 1e-17], [0.0, 0.5]]!r}"),
+     ([[1.0, 1.0], [1.0, 1.0]], "P0 must be positive definite, got [[1.0, 1.0], [1.0, 1.0]]"),
+     ([[4.0, 1.1], [1.1, 0.25]], "P0 must be positive definite, got [[4.0, 1.1], [1.1, 0.25]]")],
+)
+def test_bad_initial_covariances_raise_naming_them(P0, message):
+    with pytest.raises(ValueError, match=exact(message)):
+        AttitudeEKF(P0=P0)
+
+
+def test_initial_covariance_limits_accepted():
+    # symmetric within 1e-9 (|a| + |d|), and positive definite though a / d < b^2
+    for P0 in ([[0.5, 1e-9], [0.0, 0.5]], [[1.0, 1e-9], [0.0, 1.0]], [[1.0, 1.9], [1.9, 4.0]]):
+        P = AttitudeEKF(P0=P0).P
+        assert P[0, 1] == P[1, 0] == pytest.approx(0.5 * (P0[0][1] + P0[1][0]))
+        assert (P[0, 0], P[1, 1]) == (P0[0][0], P0[1][1])
+
+
+def test_baselines_start_level_by_default_and_name_their_inputs():
+    assert (GyroIntegrator().roll, GyroIntegrator().pitch) == (0.0, 0.0)
+    g = GyroIntegrator(0.3, -0.2)
+    g.reset()
+    assert (g.roll, g.pitch) == (0.0, 0.0)
+    f = GyroAccEKF()
+    assert (f.roll, f.pitch, f.gyro_noise) == (0.0, 0.0, 0.1)
+    roll, pitch, accepted = run_gyro_acc(np.zeros((3, 3)), np.tile([0.0, 0.0, 9.81], (3, 1)), 0.01)
+    assert roll.tolist() == [0.0] * 3 and pitch.tolist() == [0.0] * 3 and accepted.all()
+    with pytest.raises(ValueError, match=exact("roll0 must be finite, got nan")):
+        g.reset(np.nan, 0.0)
+    with pytest.raises(ValueError, match=exact("pitch0 must be a finite number, got 'x'")):
+        GyroIntegrator(0.0, "x")
+    with pytest.raises(ValueError, match=exact("gyro must have shape (3,), got (2,)")):
+        g.predict([0.0, 1.0], 0.01)
+    with pytest.raises(ValueError, match=exact("pitch must be finite, got nan")):
+        measurement_jacobian(0.0, np.nan)

@@ -242,3 +242,18 @@ def test_dgsphere_needs_ten_returns_and_two_walls(room_scan):
     assert res.status == "one_cluster"
     f.step(np.zeros(3), DT, points=one)
     assert f.counts["dgsphere"] == [0, 0] and f.ekf.n_accepted + f.ekf.n_rejected == 0
+
+
+def test_dgsphere_uses_returns_close_to_the_sensor(room_scan):
+    # the room shrunk 16x: every wall return lies within 1 m of the sensor, and only zero rows are "no return"
+    roll, pitch, pts = room_scan
+    small = pts / 16.0
+    small = small[np.linalg.norm(small, axis=1) < 0.99]
+    res = DGSphere().estimate(small, gravity_from_attitude(0.0, 0.0))
+    assert res.status == "ok"
+    f = AttitudeFusion(("dgsphere",), init_std_deg=8.0)
+    f.step(np.zeros(3), DT, points=small)
+    assert f.counts["dgsphere"] == [1, 1]
+    ekf = by_hand(init_std_deg=8.0)
+    ekf.update_gravity(res.gravity, math.radians(1.0) ** 2)
+    assert (f.roll, f.pitch) == pytest.approx((ekf.roll, ekf.pitch), abs=1e-12)

@@ -228,3 +228,19 @@ def test_load_checkpoint_without_extra_and_with_a_map_location(tmp_path, small):
     assert not model.training
     for a, b in zip(model.state_dict().values(), small.state_dict().values()):
         assert torch.equal(a, b)
+
+
+def test_load_checkpoint_asks_torch_for_weights_only(tmp_path, small, monkeypatch):
+    # the safe-loading contract (issue 55): torch.load(weights_only=True) whatever torch's own default is
+    path = tmp_path / "g.pt"
+    save_checkpoint(path, small)
+    seen = []
+    real = torch.load
+
+    def spy(*args, **kwargs):
+        seen.append(kwargs.get("weights_only"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(torch, "load", spy)
+    load_checkpoint(path)
+    assert seen == [True]

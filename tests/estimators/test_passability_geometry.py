@@ -176,3 +176,13 @@ def test_limits_of_the_parameters_are_accepted():
         params = PassabilityParams(**kwargs)
         sp = SectorPassability(params)
         np.testing.assert_array_equal(free_of(sp)[0], np.ones(params.num_sectors))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_validity_masks_given_as_numbers_work(backend):
+    sp = SectorPassability(backend=backend)
+    pos, vel, rad = np.array([[[0.6, 0.0], [0.0, -0.9]]]), np.zeros((1, 2, 2)), np.full((1, 2), 0.2)
+    as_bool = sp(pos, vel, rad, np.array([[True, False]]))
+    np.testing.assert_array_equal(sp(pos, vel, rad, np.array([[1.0, 0.0]])), as_bool)
+    np.testing.assert_array_equal(sp(pos, vel, rad, np.array([[1, 0]])), as_bool)
+    assert as_bool[0, 2] < 1.0 and as_bool[0, 0] == 1.0  # the masked one (on the right) is ignored

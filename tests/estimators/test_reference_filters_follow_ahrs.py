@@ -19,7 +19,7 @@ from ahrs.common.orientation import acc2q  # noqa: E402
 
 from navzoo.estimators.attitude.reference import madgwick_roll_pitch, mahony_roll_pitch  # noqa: E402
 
-DT = 0.01
+DT = 0.02  # not ahrs' default Dt (0.01): the step must be passed on
 
 
 @pytest.fixture(scope="module")
