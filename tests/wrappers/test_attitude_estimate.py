@@ -85,8 +85,8 @@ def one_torch_thread():
     torch.set_num_threads(old)
 
 
-@pytest.fixture(scope="module")
-def imu_flight():
+@pytest.fixture
+def imu_flight():  # per test: mutmut maps each mutant to the tests that run the wrapper's code
     return fly(("acc", "dgsphere"), dgsphere_sigma_deg=2.0)
 
 
