@@ -77,7 +77,7 @@ def test_snapshots_keep_the_weights_and_average_at_each_multiple(tmp_path):
                    learning_rate=1e-2, snapshot_every=4)
     agent.learn(total_episodes=10, log_dir=tmp_path, progress_bar=False)
     names = sorted(p.name for p in (tmp_path / "snapshots").iterdir())
-    assert names == ["episodes_00004.pt", "episodes_00008.pt"]
+    assert names == ["episodes_00004.pt", "episodes_00004.pt.sha256", "episodes_00008.pt", "episodes_00008.pt.sha256"]
     env = functools.partial(counting_env)
     first, second = GRUA3C.load(snapshot_path(tmp_path, 4), env=env), GRUA3C.load(snapshot_path(tmp_path, 8), env=env)
     assert 4 <= first.num_episodes < 8 <= second.num_episodes < 10

@@ -31,7 +31,11 @@ def test_checkpoints_rotate_and_latest_is_found(tmp_path):
     cb = RunCheckpointCallback(tmp_path, save_freq=100, keep=2)
     model.learn(500, callback=cb)
     models = sorted(p.name for p in tmp_path.glob("model_*.zip"))
-    assert len(models) == 2 and (tmp_path / "replay_buffer.pkl").is_file()
+    assert models == ["model_400.zip", "model_500.zip"]  # the newest two sets, each complete
+    for steps in (400, 500):
+        for name in (f"model_{steps}.zip", f"replay_buffer_{steps}.pkl", f"rng_{steps}.json"):
+            assert (tmp_path / name).is_file() and (tmp_path / f"{name}.sha256").is_file(), name
+    assert not list(tmp_path.glob("*_300.*")) and not list(tmp_path.glob(".*.tmp"))  # pruned, no temporaries
     path, steps = latest_checkpoint(tmp_path)
     assert steps == 500 and path.name == "model_500.zip"
     assert latest_checkpoint(tmp_path / "none") == (None, 0)
