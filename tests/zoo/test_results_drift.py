@@ -19,9 +19,11 @@ Findings (xfail, strict, so a fix or a regeneration of the file shows up):
   and min_depth agree, the return differs by 6e-6 to 1e-5. The checkpoint blob is the one that
   commit shipped; the same code reproduces the 2026-12-18 mpred file exactly, so the 12-15 file
   was most likely evaluated in another build of the stack than the one pinned now.
-* ``quad/gru_a3c_cl_no_movers``'s file (written 2026-12-22, after the 2026-12-21 image fixes that
-  became QuadDepthAvoid-v1 on 12-23) says ``env_id: QuadDepthAvoid-v0`` but reproduces exactly on
-  v1 only: the label predates the version split. The file's env id needs correcting.
+* ``quad/gru_a3c_cl_no_movers``'s file of 2026-12-22 said ``env_id: QuadDepthAvoid-v0`` but
+  reproduced on v1 only (it was written after the image fixes that became v1). It was regenerated
+  on 2026-12-23 with ``navzoo evaluate --run checkpoints/quad/gru_a3c_cl_no_movers --suite
+  quad_levels_static --experiment quad_gru_a3c_cl_n20_f4_mreg_n10_ln_static --seed 4``: all 400
+  episode records are equal to the old file's, which now names v1 and carries provenance.
 * The attitude MAEs reproduce to ~1e-7 relative, not bit for bit (float32 nets; the committed
   values were computed when each run finished training).
 """
@@ -55,14 +57,10 @@ QUAD_FILE = {
 }
 GRU_A3C_CL_DRIFT = ("written 2026-12-15; returns differ by 6e-6..1e-5 on v0 and v1, also with the code of the "
                     "commit that landed it (774425a): evaluated in another build of the stack (see module docstring)")
-NO_MOVERS_LABEL = ("the file says QuadDepthAvoid-v0 but was written 2026-12-22, after the image fixes that became v1: "
-                   "it reproduces on v1 only (see the v1 case)")
 QUAD = [  # (case, env id or None for the file's, cell, marks)
     pytest.param("quad/gru_a3c_cl", None, "level_1", marks=pytest.mark.xfail(strict=True, reason=GRU_A3C_CL_DRIFT)),
     pytest.param("quad/gru_a3c_cl_mpred", None, "level_2"),
-    pytest.param("quad/gru_a3c_cl_no_movers", "QuadDepthAvoid-v1", "level_3"),
-    pytest.param("quad/gru_a3c_cl_no_movers", None, "level_3",
-                 marks=pytest.mark.xfail(strict=True, reason=NO_MOVERS_LABEL)),
+    pytest.param("quad/gru_a3c_cl_no_movers", None, "level_3"),
 ]
 
 
