@@ -85,3 +85,16 @@ def test_the_observation_normalises_each_entry():
     assert dobs["scan"].shape == (180,) and dobs["goal"].shape == (3,) and dobs["velocity"].shape == (2,)
     np.testing.assert_array_equal(dobs["velocity"], [0.0, 0.0])
     assert dobs["goal"][0] == pytest.approx(d.unwrapped.engine.dtg[0] / (np.sqrt(2.0) * 10.0), abs=1e-7)
+
+
+def test_driving_straight_raises_no_warning():
+    import warnings
+
+    from navzoo.envs.nav2d.robot import integrate_unicycle
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        pos, theta = integrate_unicycle(np.array([[1.0, 2.0], [3.0, 4.0]]), np.array([0.3, -1.0]),
+                                        np.array([0.5, 0.2]), np.array([0.0, 0.0]), 0.1)
+    np.testing.assert_allclose(pos, [[1.0 + 0.05 * np.cos(0.3), 2.0 + 0.05 * np.sin(0.3)],
+                                     [3.0 + 0.02 * np.cos(-1.0), 4.0 + 0.02 * np.sin(-1.0)]])

@@ -46,3 +46,25 @@ def test_each_world_of_a_vector_env_replays_the_single_env_seeded_with_seed_plus
             if info is not None:
                 for key in ("robot_pose", "obstacle_states", "min_obstacle_dist", "min_ttc", "path_length"):
                     np.testing.assert_array_equal(info[key], v_info[key][i], err_msg=key)
+
+
+def test_a_world_reset_on_its_own_still_replays_its_single_env():
+    """A reset_mask desynchronises the worlds' randomness blocks; each world must still follow its env."""
+    b, steps, cut = 2, 40, 5
+    venv = gym.make_vec(ID, num_envs=b, vectorization_mode="vector_entry_point", max_steps=200, **WORLD)
+    acts = random_actions(steps, seed=5, batch=b)
+    venv.reset(seed=50)
+    v_obs = []
+    for t in range(steps):
+        if t == cut:
+            venv.reset(options={"reset_mask": np.array([False, True])})
+        v_obs.append(venv.step(acts[t])[0])
+    for i in range(b):
+        env = gym.make(ID, max_steps=200, **WORLD)
+        env.reset(seed=50 + i)
+        for t in range(steps):
+            if t == cut and i == 1:
+                env.reset()
+            obs, _, term, trunc, _ = env.step(acts[t, i])
+            assert not (term or trunc), f"world {i} ended at step {t}; pick another seed"
+            np.testing.assert_array_equal(obs, v_obs[t][i], err_msg=f"world {i} step {t}")
