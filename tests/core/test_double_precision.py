@@ -75,7 +75,9 @@ def test_ray_casting_of_float32_poses_and_worlds(backend):
     headings = rng.uniform(-np.pi, np.pi, 3)
     offsets = np.linspace(-np.pi, np.pi, 24, endpoint=False) + 0.01
     discs = np.concatenate([rng.uniform(0, 6, (3, 4, 2)), rng.uniform(0.2, 0.6, (3, 4, 1))], -1)
-    segs = np.broadcast_to(box_segments(np.array([[0.1, 0.3, 5.7, 5.9]])), (3, 4, 4))  # no exact differences
+    # an outline with no exact coordinate differences, and a slanted wall (axis-aligned ones cancel the rounding)
+    walls = np.concatenate([box_segments(np.array([[0.1, 0.3, 5.7, 5.9]])), [[0.3, 5.1, 5.3, 0.7]]])
+    segs = np.broadcast_to(walls, (3, 5, 4))
 
     def run(*args):
         return cast_rays(*args, 5.0, backend)
