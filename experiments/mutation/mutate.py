@@ -77,6 +77,8 @@ def configure(package: str):
     cfg.mutants_dir = mutants_dir(package)
     cfg.resolved_mutated_source_paths = [(ROOT / cfg.mutants_dir / p).resolve() for p in cfg.source_paths]
     cfg.log_file_path = str(cfg.mutants_dir / "mutmut-debug.log")
+    # tests that load a lab-notebook script (tests/estimators/test_tracking_accuracy.py) need it copied too
+    cfg.also_copy = [*cfg.also_copy, Path("experiments")]
     return cfg
 
 

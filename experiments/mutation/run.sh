@@ -24,10 +24,14 @@ for pidfile in mutants/*.pid; do
   fi
 done
 job="$PY experiments/mutation/mutate.py $pkg run --max-children $CHILDREN; $PY experiments/mutation/mutate.py $pkg summary"
+# one thread per torch / BLAS: a multi-threaded torch hangs in mutmut's forked workers, and the hang
+# would be scored as a timeout (a kill)
+export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 if [ "${2:-}" = "--wait" ]; then
   nice -n 19 bash -c "$job"
 else
-  nohup nice -n 19 bash -c "$job" > "mutants/$pkg.log" 2>&1 &
+  # its own process group: `kill -- -$(cat mutants/<package>.pid)` stops mutmut and its workers
+  setsid nohup nice -n 19 bash -c "$job" > "mutants/$pkg.log" 2>&1 &
   echo $! > "mutants/$pkg.pid"
   echo "started $pkg: pid $(cat "mutants/$pkg.pid"), log mutants/$pkg.log"
 fi
