@@ -27,14 +27,7 @@ from .test_dgsphere import GROUND, PENTAGON, scan, wall
 DT = 0.01
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_torch_thread():
-    """One torch thread for this module: tiny models, and no torch thread pool used inside mutmut's forked
-    test workers (a pool inherited across fork can deadlock)."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")  # tests/estimators/conftest.py
 G = np.array([0.0, 0.0, 9.81])
 
 

@@ -25,15 +25,7 @@ from navzoo.estimators.attitude.gravity_net import (
     save_checkpoint,
 )
 
-
-@pytest.fixture(autouse=True, scope="module")
-def _one_torch_thread():
-    """One torch thread for this module: tiny models, and no torch thread pool used inside mutmut's forked
-    test workers (a pool inherited across fork can deadlock)."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")  # tests/estimators/conftest.py
 
 
 def exact(message):
