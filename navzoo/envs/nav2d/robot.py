@@ -8,13 +8,15 @@ and then held constant over the period, so the robot drives an exact circular ar
     [x', y'] = [x, y] + v dt sinc(w dt / 2) [cos(theta + w dt / 2), sin(theta + w dt / 2)]
 
 (the chord of the arc, with sinc(z) = sin z / z, which is exact for any w including 0).
+The arc integration lives in ``navzoo.core.motion`` (the estimators use the same model) and
+is re-exported here.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from navzoo.core.angles import wrap_angle
+from navzoo.core.motion import integrate_unicycle
 
 __all__ = ["action_to_twist", "limit_twist", "integrate_unicycle"]
 
@@ -32,16 +34,3 @@ def limit_twist(v_prev, w_prev, v_cmd, w_cmd, a_max: float, alpha_max: float, dt
     v = v_prev + np.minimum(np.maximum(v_cmd - v_prev, -dv), dv)
     w = w_prev + np.minimum(np.maximum(w_cmd - w_prev, -dw), dw)
     return v, w
-
-
-def integrate_unicycle(pos, theta, v, w, dt: float):
-    """Exact arc integration of a constant twist over ``dt``; returns (pos', theta')."""
-    half = 0.5 * w * dt
-    safe = np.where(half == 0.0, 1.0, half)
-    sinc = np.where(half == 0.0, 1.0, np.sin(safe) / safe)
-    chord = v * dt * sinc
-    mid = theta + half
-    new_pos = np.empty_like(pos)
-    new_pos[:, 0] = pos[:, 0] + chord * np.cos(mid)
-    new_pos[:, 1] = pos[:, 1] + chord * np.sin(mid)
-    return new_pos, wrap_angle(theta + w * dt)
