@@ -82,3 +82,28 @@ def test_positions_must_end_in_an_xy_axis(bad):
 def test_poses_must_end_in_an_x_y_theta_axis(bad):
     with pytest.raises(ValueError, match=r"pose must have shape \(\.\.\., 3\)"):
         integrate_pose(bad, 1.0, 0.0, 0.1)
+
+
+def test_one_start_with_many_twists_gives_one_end_per_twist():
+    v, w = np.array([0.5, 1.0, 1.0]), np.array([0.0, 0.0, np.pi])
+    pos, theta = integrate_unicycle(np.array([1.0, 1.0]), 0.0, v, w, 1.0)
+    np.testing.assert_allclose(pos, [[1.5, 1.0], [2.0, 1.0], [1.0, 1.0 + 2 / np.pi]], atol=1e-12)
+    np.testing.assert_allclose(theta, [0.0, 0.0, -np.pi])
+
+
+def test_a_straight_line_raises_no_floating_point_warning():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        pos, _ = integrate_unicycle(np.zeros((2, 2)), np.zeros(2), np.ones(2), np.array([0.0, 1.0]), 1.0)
+    assert np.isfinite(pos).all()
+
+
+def test_positions_and_poses_of_any_real_number_type_are_read_as_floats():
+    from decimal import Decimal
+
+    pos, _ = integrate_unicycle([[Decimal(1), Decimal(2)]], 0.0, 1.0, 0.0, 1.0)
+    np.testing.assert_array_equal(pos, [[2.0, 2.0]])
+    pose = integrate_pose([Decimal(1), Decimal(2), Decimal(0)], 1.0, 0.0, 1.0)
+    np.testing.assert_array_equal(pose, [2.0, 2.0, 0.0])
