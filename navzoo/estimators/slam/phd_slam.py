@@ -1,0 +1,514 @@
+"""PHD-SLAM: RB-PHD-SLAM (Mullane et al. 2011) and SRCKF-PHD-SLAM (paper 002), one class.
+
+A Rao-Blackwellised particle filter: each particle is a sampled pose with its own GM-PHD
+map (``gmphd``). Per scan (``PHDSLAM.step``), in this order:
+
+1. Sample poses: every particle's twist is the odometry plus ``OdometryModel`` noise, and
+   ``core.motion.integrate_pose`` moves all particles at once.
+2. Update maps: births from the previous scan's unexplained measurements (``gmphd``'s
+   rule), then the GM-PHD update of eqs 30-32, batched over the in-view components of all
+   particles (one measurement prediction over the concatenated components with a particle
+   index; the per-particle sums of eq 32 are segment sums), then ``reduce``.
+3. Weight (log domain), 4. resample (systematic) when ESS < ``ess_threshold * N``.
+
+The two knobs (the benchmark's 2 x 2 ablation separates them):
+
+- ``transform``: ``"ekf"`` linearises the range-bearing model (analytic Jacobians),
+  ``"srckf"`` uses the square-root cubature rule (``filters``).
+- ``pose_spread``: ``"none"`` treats each particle's pose as exact (the map update is the
+  known-pose GM-PHD update, identical to ``GaussianMixturePHD.update``). ``"predictive"``
+  (eqs 16-19): the pose square root of each particle is the SR cubature of the odometry
+  noise through the motion model, ``c = [X_{k-1}; u]``, ``S_c = diag(0, S_Q)`` (the
+  particle's previous pose is a sample, so its block is 0), ``n_c = 5`` points
+  ``C_l = S_c xi_l + c`` through ``integrate_pose``, ``S_k|k-1 = tria(Err)`` (eq 19; the
+  heading by circular mean and wrapped deviations). The measurement prediction (eqs
+  20-24 for the weight, 33-39 for the map) then runs over the joint ``[pose; landmark]``
+  Gaussian with ``S = diag(S_k|k-1, S_m)`` centred on the sampled pose, so ``S_zz`` holds
+  the pose uncertainty; the landmark update (eqs 40-45) takes the landmark rows of the
+  joint deviations (``X_dev``) and of ``P_xz``. The pose square root comes from the same
+  cubature for both transforms (only the measurement step is linearised by ``"ekf"``).
+
+RB-PHD-SLAM = ``ekf`` + ``none``; SRCKF-PHD-SLAM = ``srckf`` + ``predictive``.
+
+Particle weight (Mullane's single-feature strategy, the seed's eqs 15 and 25-27). With
+``m̄`` the heaviest in-view component of the particle's predicted map (the one most
+likely to be a landmark, hence the best-conditioned ratio)::
+
+    g(Z | X) ~ [(1 - P_D) kappa^|Z| + P_D sum_z kappa^(|Z|-1) q(z)]
+               x v_k|k-1(m̄) / v_k(m̄) x exp(m_k - m_k|k-1 - lambda)
+
+``q(z) = N(z; z_hat, S_zz S_zz^T)`` of that component: the Gaussian-weighted integral of
+the measurement likelihood over the component (and, with ``"predictive"``, the pose), which
+is what the cubature of eqs 20-24 computes. ``v_k|k-1`` is the predicted PHD (with births),
+``v_k`` the updated one before pruning, both evaluated as mixtures at ``m̄``'s mean;
+``m`` their masses. We drop the factors all particles share, ``kappa^(|Z|-1)`` (1 for an
+empty scan) and ``exp(-lambda)``, which also keeps the weight defined for ``kappa = 0``.
+When no component is in view, the empty-set strategy ``g ~ kappa^|Z| exp(m_k - m_k|k-1 -
+lambda)``, on the same scale (times ``kappa`` when ``|Z| >= 1``).
+
+Our reading of the garbled OCR (eqs 25-27). Eq 25 reads ``A = (1 - P_D) c(z)^|Z| + P_D
+w^(i,j) sum_z c(z)^(|Z|-1) N(z; z_hat, P_zz)``; we read the ``w^(i,j)`` as the OCR
+pulling in the component index (the single-feature likelihood is that of *one* feature
+present with certainty, Mullane's eq, so a weight factor does not belong there; with it
+the particle weight would favour particles by their map's mass twice). Eq 26 reads ``B =
+exp(m_k|k-1 - m_k + lambda) ...`` with the rest lost; we take Mullane's ``Gamma =
+exp(m_k|k-1 - m_k + lambda) v_k(m̄) / v_k|k-1(m̄)`` (the seed's eq 15 spells the same),
+and eq 27 as ``eta_k = A / B eta_k-1``.
+
+A particle whose log-weight is ``-inf`` (e.g. ``kappa = 0`` and a measurement nothing
+explains) has weight 0; if every particle's is ``-inf`` or not finite, the weights are
+reset to uniform and ``SLAMEstimate.weight_resets`` counts it (no NaN is produced).
+
+Estimate (ours): the pose is the weighted mean (heading by circular mean); the map is the
+extracted map (``GaussianMixturePHD.extract``, weight > 0.6) of the highest-weight
+particle (a weighted mixture of maps would blur landmarks across particles); the count is
+the weighted mean of the particles' expected counts (reduced mixture masses). All taken
+after weighting and before resampling.
+
+Example::
+
+    run = Scenario(seed=0).run()
+    slam = PHDSLAM(50, RangeBearingSensor(), OdometryModel(), seed=0)
+    slam.reset(run.poses[0])
+    for k in range(run.num_steps):
+        est = slam.step(run.odometry[k], run.dt, run.scans[k])
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from navzoo.core.angles import wrap_angle
+from navzoo.core.motion import integrate_pose
+from navzoo.estimators.filters import (
+    cubature_points,
+    ekf_measurement,
+    ekf_update,
+    range_bearing,
+    range_bearing_jacobians,
+    solve_lower,
+    srckf_measurement,
+    srckf_update,
+    tria,
+)
+
+from .gmphd import GaussianMixture, GaussianMixturePHD
+from .models import OdometryModel, RangeBearingSensor
+
+__all__ = ["PHDSLAM", "SLAMEstimate"]
+
+_LOG_2PI = math.log(2.0 * math.pi)
+_TRANSFORMS = ("srckf", "ekf")
+_POSE_SPREADS = ("predictive", "none")
+
+
+class SLAMEstimate(NamedTuple):
+    """What ``PHDSLAM.step`` returns.
+
+    ``pose`` (3,): weighted mean (circular mean of heading); ``map`` (K, 2): the
+    highest-weight particle's extracted landmarks; ``count``: the weighted expected
+    landmark count; ``ess``: effective sample size ``1 / sum w^2`` before resampling;
+    ``resampled``: whether this step resampled; ``weight_resets``: how many steps so far
+    found every log-weight ``-inf`` and reset to uniform; ``particle_poses`` (N, 3) and
+    ``weights`` (N,) (normalised) before resampling.
+    """
+
+    pose: np.ndarray
+    map: np.ndarray
+    count: float
+    ess: float
+    resampled: bool
+    weight_resets: int
+    particle_poses: np.ndarray
+    weights: np.ndarray
+
+
+class _Batch(NamedTuple):
+    """The batched map update of all particles (see ``PHDSLAM._update_maps``)."""
+
+    posteriors: list
+    log_weight_increment: np.ndarray
+    unexplained: np.ndarray  # (M, N)
+
+
+class PHDSLAM:
+    """PHD-SLAM particle filter (see the module docstring).
+
+    ``num_particles`` >= 1; ``sensor`` a ``RangeBearingSensor``; ``odometry`` an
+    ``OdometryModel``; ``transform`` ``"srckf"`` or ``"ekf"``; ``pose_spread``
+    ``"predictive"`` or ``"none"``; ``ess_threshold`` in (0, 1]; ``seed`` for the one
+    ``np.random.Generator``. ``phd`` optionally sets the map's birth / reduction parameters
+    (its sensor and transform are replaced by ours). Bad values raise ``ValueError``
+    naming them. The filter starts reset at the origin; call ``reset(pose0)``.
+    """
+
+    def __init__(self, num_particles: int, sensor: RangeBearingSensor, odometry: OdometryModel,
+                 transform: str = "srckf", pose_spread: str = "predictive", ess_threshold: float = 0.5,
+                 seed: int | None = None, phd: GaussianMixturePHD | None = None) -> None:
+        if isinstance(num_particles, bool) or not isinstance(num_particles, (int, np.integer)) or num_particles < 1:
+            raise ValueError(f"num_particles={num_particles!r} must be an integer >= 1")
+        if not isinstance(sensor, RangeBearingSensor):
+            raise ValueError(f"sensor={sensor!r} must be a RangeBearingSensor")
+        if not isinstance(odometry, OdometryModel):
+            raise ValueError(f"odometry={odometry!r} must be an OdometryModel")
+        if transform not in _TRANSFORMS:
+            raise ValueError(f"transform={transform!r} is not one of {list(_TRANSFORMS)}")
+        if pose_spread not in _POSE_SPREADS:
+            raise ValueError(f"pose_spread={pose_spread!r} is not one of {list(_POSE_SPREADS)}")
+        if isinstance(ess_threshold, bool) or not (isinstance(ess_threshold, (int, float, np.floating))
+                                                   and 0.0 < ess_threshold <= 1.0):
+            raise ValueError(f"ess_threshold={ess_threshold!r} must lie in (0, 1]")
+        if phd is not None and not isinstance(phd, GaussianMixturePHD):
+            raise ValueError(f"phd={phd!r} must be a GaussianMixturePHD or None")
+        self.num_particles = int(num_particles)
+        self.sensor = sensor
+        self.odometry = odometry
+        self.transform = transform
+        self.pose_spread = pose_spread
+        self.ess_threshold = float(ess_threshold)
+        base = phd if phd is not None else GaussianMixturePHD()
+        self.phd = dataclasses.replace(base, sensor=sensor, transform=transform)
+        self._rng = np.random.default_rng(seed)
+        self.reset(np.zeros(3))
+
+    # -- state -----------------------------------------------------------------------
+    def reset(self, pose0) -> None:
+        """All particles at ``pose0`` (3,), empty maps, uniform weights, no pending births."""
+        pose0 = _finite(pose0, "pose0")
+        if pose0.shape != (3,):
+            raise ValueError(f"pose0 must have shape (3,), got {pose0.shape}")
+        N = self.num_particles
+        self.poses = np.tile(pose0, (N, 1))
+        self.poses[:, 2] = wrap_angle(self.poses[:, 2])
+        self.maps = [GaussianMixture.empty() for _ in range(N)]
+        self.log_weights = np.zeros(N)
+        self.weight_resets = 0
+        self._birth_poses = self.poses.copy()
+        self._birth_scan = np.zeros((0, 2))
+        self._birth_rows = np.zeros((0, N), dtype=bool)
+
+    # -- one scan --------------------------------------------------------------------
+    def step(self, odometry, dt: float, scan) -> SLAMEstimate:
+        """One cycle with the odometry twist ``(v, w)`` held over ``dt`` (> 0 s) and the scan
+        (M, 2) of (range, bearing) taken at the end of the move."""
+        u = _finite(odometry, "odometry")
+        if u.shape != (2,):
+            raise ValueError(f"odometry must have shape (2,) = (v, w), got {u.shape}")
+        if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating, np.integer)) \
+                or not math.isfinite(dt) or dt <= 0.0:
+            raise ValueError(f"dt={dt!r} must be a finite number > 0")
+        Z = _scan(scan)
+        dt = float(dt)
+        N = self.num_particles
+
+        # 1. sample poses (and, for "predictive", each particle's pose square root)
+        v, w = self.odometry.sample(u[0], u[1], self._rng, n=N)
+        prev = self.poses
+        poses = integrate_pose(prev, v, w, dt)
+        S_pose = self._pose_sqrt(prev, u, dt) if self.pose_spread == "predictive" else None
+
+        # 2. births from the previous scan, then the batched update
+        priors = []
+        for p in range(N):
+            mix = self.maps[p]
+            rows = self._birth_rows[:, p]
+            if rows.any():
+                mix = mix.concatenate(self.phd.birth(self._birth_poses[p], self._birth_scan[rows]))
+            priors.append(mix)
+        batch = self._update_maps(priors, poses, S_pose, Z)
+        maps = [self.phd.reduce(post) for post in batch.posteriors]
+
+        # 3. weights
+        log_w = self.log_weights + batch.log_weight_increment
+        log_w = np.where(np.isnan(log_w), -np.inf, log_w)
+        if not np.isfinite(log_w).any() or np.isposinf(log_w).any():
+            # no particle explains the scan (or the weights broke): start over uniform
+            log_w = np.zeros(N)
+            self.weight_resets += 1
+        weights = np.exp(log_w - log_w.max())
+        weights /= weights.sum()
+        ess = float(1.0 / np.sum(weights * weights))
+
+        counts = np.array([m.expected_count() for m in maps])
+        best = int(np.argmax(weights))
+        estimate = SLAMEstimate(
+            pose=_weighted_pose(poses, weights),
+            map=self.phd.extract(maps[best]),
+            count=float(weights @ counts),
+            ess=ess,
+            resampled=False,
+            weight_resets=self.weight_resets,
+            particle_poses=poses.copy(),
+            weights=weights.copy(),
+        )
+
+        # 4. resample
+        log_w = np.log(np.maximum(weights, np.finfo(float).tiny))
+        keep = np.arange(N)
+        if ess < self.ess_threshold * N:
+            keep = _systematic(weights, self._rng)
+            log_w = np.zeros(N)
+            estimate = estimate._replace(resampled=True)
+        self.poses = poses[keep]
+        self.maps = [maps[i] for i in keep]
+        self.log_weights = log_w
+        self._birth_poses = self.poses.copy()
+        self._birth_scan = Z
+        self._birth_rows = batch.unexplained[:, keep]
+        return estimate
+
+    # -- pose cubature (eqs 16-19) ---------------------------------------------------
+    def _pose_sqrt(self, prev: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
+        """Square roots (N, 3, 3) of the predicted pose of each particle: the 2 n_c cubature
+        points of ``[X_k-1; u]`` with factor ``diag(0, S_Q)`` through the motion model."""
+        N = len(prev)
+        S_c = np.zeros((5, 5))
+        S_c[3:, 3:] = self.odometry.noise_sqrt
+        c = np.concatenate([prev, np.broadcast_to(u, (N, 2))], axis=1)
+        pts = cubature_points(c, np.broadcast_to(S_c, (N, 5, 5)))  # (N, 10, 5)
+        X = integrate_pose(pts[..., :3], pts[..., 3], pts[..., 4], dt)
+        mean = X.mean(axis=1)
+        mean[:, 2] = np.arctan2(np.sin(X[..., 2]).mean(axis=1), np.cos(X[..., 2]).mean(axis=1))
+        dev = X - mean[:, None, :]
+        dev[..., 2] = wrap_angle(dev[..., 2])
+        return tria(np.swapaxes(dev, 1, 2) / math.sqrt(pts.shape[1]))
+
+    # -- the batched GM-PHD update and the weight ------------------------------------
+    def _update_maps(self, priors: list, poses: np.ndarray, S_pose, Z: np.ndarray) -> _Batch:
+        """Eqs 30-32 for every particle's map at once, and each particle's log-weight increment."""
+        sensor, phd = self.sensor, self.phd
+        N, M = len(priors), len(Z)
+        sizes = np.array([len(m) for m in priors])
+        offsets = np.concatenate([[0], np.cumsum(sizes)])
+        pid = np.repeat(np.arange(N), sizes)
+        w = np.concatenate([m.weights for m in priors])
+        mu = np.concatenate([m.means for m in priors]).reshape(-1, 2)
+        S = np.concatenate([m.sqrt_covs for m in priors]).reshape(-1, 2, 2)
+        rb = range_bearing(poses[pid], mu)
+        in_view = (np.abs(rb[:, 1]) <= 0.5 * sensor.fov) & (rb[:, 0] <= sensor.max_range + sensor.range_buffer)
+        band = in_view & (rb[:, 0] > sensor.max_range - sensor.range_buffer) & (w >= phd.extract_threshold)
+        view = np.flatnonzero(in_view)  # sorted, so grouped by particle
+        pv = pid[view]
+        K = len(view)
+        view_sizes = np.bincount(pv, minlength=N)
+        view_offsets = np.concatenate([[0], np.cumsum(view_sizes)])
+        p_d = sensor.p_d
+        kappa = sensor.clutter_intensity
+        log_kappa = math.log(kappa) if kappa > 0.0 else -math.inf
+
+        if K:
+            new_means, new_S, log_q, S_zz = self._kalman(mu[view], S[view], poses[pv],
+                                                         None if S_pose is None else S_pose[pv], Z)
+        else:
+            new_means, new_S, log_q, S_zz = np.zeros((M, 0, 2)), np.zeros((0, 2, 2)), np.zeros((M, 0)), None
+        with np.errstate(divide="ignore"):
+            log_num = np.log(p_d * w[view]) + log_q  # (M, K)
+        log_den = _segment_log_add_kappa(log_num, pv, view_sizes, view_offsets, log_kappa)  # (M, N)
+        den = log_den[:, pv]
+        finite = np.isfinite(den)
+        log_det_w = np.full((M, K), -np.inf)
+        log_det_w[finite] = log_num[finite] - den[finite]
+        w_det = np.exp(log_det_w)
+        w_miss = w.copy()
+        w_miss[view] *= 1.0 - p_d
+        if band.any():  # gmphd's band rule: the unclaimed part of p_d w stays on a mapped landmark
+            unclaimed = p_d * w[view] - w_det.sum(axis=0)
+            w_miss[view] += np.where(band[view], np.maximum(unclaimed, 0.0), 0.0)
+
+        posteriors = []
+        for p in range(N):
+            a, b = offsets[p], offsets[p + 1]
+            c, d = view_offsets[p], view_offsets[p + 1]
+            k = d - c
+            detected = GaussianMixture(w_det[:, c:d].reshape(-1), new_means[:, c:d].reshape(-1, 2),
+                                       np.broadcast_to(new_S[c:d], (M, k, 2, 2)).reshape(-1, 2, 2))
+            posteriors.append(GaussianMixture(w_miss[a:b], mu[a:b], S[a:b]).concatenate(detected))
+
+        if K:  # births: measurements no in-view component of the particle gates
+            log_det = 2.0 * np.log(np.diagonal(S_zz, axis1=-2, axis2=-1)).sum(axis=-1)
+            gated = (-2.0 * log_q - log_det - 2.0 * _LOG_2PI) <= phd.birth_gate
+            nonempty = np.flatnonzero(view_sizes > 0)
+            explained = np.zeros((M, N), dtype=bool)
+            if M:
+                explained[:, nonempty] = np.logical_or.reduceat(gated, view_offsets[nonempty], axis=1)
+        else:
+            explained = np.zeros((M, N), dtype=bool)
+        unexplained = ~explained & (Z[:, 0] <= sensor.max_range - sensor.range_buffer)[:, None]
+
+        increment = self._log_weight_increment(w, mu, S, pid, offsets, w_miss, view, pv, view_sizes,
+                                               log_q, log_det_w, new_means, new_S, log_kappa, M)
+        return _Batch(posteriors, increment, unexplained)
+
+    def _kalman(self, mu, S, poses, S_pose, Z):
+        """Measurement prediction of the K in-view components (each with its particle's pose)
+        and the update against all M measurements: means (M, K, 2), factors (K, 2, 2),
+        ``log q`` (M, K), ``S_zz`` (K, 2, 2)."""
+        S_R = self.sensor.S_R
+        if S_pose is None:
+            if self.transform == "srckf":
+                pred = srckf_measurement(lambda X: range_bearing(poses[:, None, :], X), mu, S, S_R, angle_dims=(1,))
+                out = srckf_update(mu, S, Z[:, None, :], pred.z_hat, pred.S_zz, pred.P_xz, S_R, pred.Z_dev,
+                                   angle_dims=(1,))
+            else:
+                pred = ekf_measurement(lambda x: range_bearing(poses, x),
+                                       lambda x: range_bearing_jacobians(poses, x)[0], mu, S, S_R, angle_dims=(1,))
+                out = ekf_update(mu, S, Z[:, None, :], pred.z_hat, pred.S_zz, pred.P_xz, S_R, pred.Z_dev,
+                                 angle_dims=(1,))
+            return out[0], out[1], out[2], pred.S_zz
+        # joint [pose; landmark] Gaussian centred on the sampled pose (eqs 20-24, 33-39)
+        K = len(mu)
+        x = np.concatenate([poses, mu], axis=1)
+        S_j = np.zeros((K, 5, 5))
+        S_j[:, :3, :3] = S_pose
+        S_j[:, 3:, 3:] = S
+        if self.transform == "srckf":
+            pred = srckf_measurement(lambda X: range_bearing(X[..., :3], X[..., 3:]), x, S_j, S_R, angle_dims=(1,))
+            rows = S_j[:, 3:, :] / math.sqrt(2.0)
+            X_dev = np.concatenate([rows, -rows], axis=-1)  # landmark rows of the cubature deviations (eq 40)
+            update = srckf_update
+        else:
+            def jacobian(xx):
+                J_l, J_p = range_bearing_jacobians(xx[..., :3], xx[..., 3:])
+                return np.concatenate([J_p, J_l], axis=-1)
+
+            pred = ekf_measurement(lambda xx: range_bearing(xx[..., :3], xx[..., 3:]), jacobian, x, S_j, S_R,
+                                   angle_dims=(1,))
+            X_dev = S_j[:, 3:, :]
+            update = ekf_update
+        means, S_new, log_q = update(mu, S, Z[:, None, :], pred.z_hat, pred.S_zz, pred.P_xz[:, 3:, :], S_R,
+                                     pred.Z_dev, X_dev=X_dev, angle_dims=(1,))
+        return means, S_new, log_q, pred.S_zz
+
+    def _log_weight_increment(self, w, mu, S, pid, offsets, w_miss, view, pv, view_sizes, log_q, log_det_w,
+                              new_means, new_S, log_kappa, M):
+        """Single-feature strategy per particle (empty-set where nothing is in view), with
+        the shared factors ``kappa^(|Z|-1)`` and ``exp(-lambda)`` dropped (module docstring)."""
+        N = len(offsets) - 1
+        p_d = self.sensor.p_d
+        prior_mass = np.bincount(pid, weights=w, minlength=N)
+        post_mass = np.bincount(pid, weights=w_miss, minlength=N) + np.bincount(pv, weights=np.exp(log_det_w).sum(
+            axis=0), minlength=N)
+        delta_mass = post_mass - prior_mass
+        empty = delta_mass + (log_kappa if M else 0.0)
+        has = view_sizes > 0
+        if not has.any():
+            return empty
+        # the heaviest in-view component of each particle that has one
+        order = np.lexsort((-w[view], pv))  # by particle, heaviest first
+        first = np.concatenate([[0], np.cumsum(view_sizes)])[:-1][has]
+        chosen = order[first]  # index into the view list, one per particle with a view
+        parts = np.flatnonzero(has)
+        m_bar = mu[view[chosen]]  # (P, 2)
+        with np.errstate(divide="ignore"):
+            log_miss = math.log(1.0 - p_d) if p_d < 1.0 else -math.inf
+            log_pd = math.log(p_d) if p_d > 0.0 else -math.inf
+            if M:
+                lq = log_q[:, chosen]  # (M, P)
+                top = lq.max(axis=0)
+                log_sum_q = top + np.log(np.exp(lq - top).sum(axis=0))
+                log_A = np.logaddexp(log_miss + log_kappa, log_pd + log_sum_q)
+            else:
+                log_A = np.full(len(parts), log_miss)
+        slot = np.full(N, -1)
+        slot[parts] = np.arange(len(parts))
+        # prior PHD at m̄: every prior component of those particles
+        sel = slot[pid] >= 0
+        lp_terms = _log_gauss(m_bar[slot[pid[sel]]], mu[sel], S[sel])
+        with np.errstate(divide="ignore"):
+            log_prior = _segment_logsumexp(np.log(w[sel]) + lp_terms, slot[pid[sel]], len(parts))
+            miss_terms = np.log(w_miss[sel]) + lp_terms
+        # posterior PHD at m̄: missed-detection components (same Gaussians) and detected ones
+        vsel = slot[pv] >= 0  # every view component belongs to a particle with a view
+        det_terms = log_det_w[:, vsel] + _log_gauss(m_bar[slot[pv[vsel]]][None, :, :], new_means[:, vsel],
+                                                      new_S[vsel][None])
+        values = np.concatenate([miss_terms, det_terms.reshape(-1)])
+        ids = np.concatenate([slot[pid[sel]], np.tile(slot[pv[vsel]], M)])
+        log_post = _segment_logsumexp(values, ids, len(parts))
+        with np.errstate(invalid="ignore"):
+            single = np.where(np.isneginf(log_A), -np.inf, log_A + log_prior - log_post)
+        single = np.where(np.isnan(single), -np.inf, single)
+        out = empty.copy()
+        out[parts] = single + delta_mass[parts]
+        return out
+
+
+# -- helpers ---------------------------------------------------------------------------
+def _segment_log_add_kappa(log_num, pv, sizes, offsets, log_kappa):
+    """``log(kappa + sum_{j of particle p} exp(log_num[:, j]))`` (M, N), max-shifted per segment
+    (``-inf`` where ``kappa = 0`` and every term is 0)."""
+    M, N = log_num.shape[0], len(sizes)
+    seg_max = np.full((M, N), -np.inf)
+    nonempty = np.flatnonzero(sizes > 0)
+    if len(nonempty) and M:
+        seg_max[:, nonempty] = np.maximum.reduceat(log_num, offsets[nonempty], axis=1)
+    top = np.maximum(seg_max, log_kappa)
+    ok = np.isfinite(top)
+    safe = np.where(ok, top, 0.0)
+    with np.errstate(under="ignore"):
+        total = np.exp(log_kappa - safe)
+        if len(nonempty) and M:
+            total[:, nonempty] += np.add.reduceat(np.exp(log_num - safe[:, pv]), offsets[nonempty], axis=1)
+    with np.errstate(divide="ignore"):
+        return np.where(ok, safe + np.log(total), -np.inf)
+
+
+def _segment_logsumexp(values: np.ndarray, ids: np.ndarray, n: int) -> np.ndarray:
+    """``log sum exp`` of ``values`` grouped by ``ids`` in [0, n); ``-inf`` for an empty or all--inf group."""
+    top = np.full(n, -np.inf)
+    np.maximum.at(top, ids, values)
+    safe = np.where(np.isfinite(top), top, 0.0)
+    with np.errstate(under="ignore"):
+        sums = np.bincount(ids, weights=np.exp(values - safe[ids]), minlength=n)
+    with np.errstate(divide="ignore"):
+        return np.where(np.isfinite(top), safe + np.log(sums), -np.inf)
+
+
+def _log_gauss(x: np.ndarray, mean: np.ndarray, S: np.ndarray) -> np.ndarray:
+    """``log N(x; mean, S S^T)`` for 2-D points, batched (a singular factor gives ``-inf``)."""
+    d = (x - mean)[..., None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        y = solve_lower(np.broadcast_to(S, d.shape[:-2] + (2, 2)), d)[..., 0]
+        log_det = np.log(np.diagonal(S, axis1=-2, axis2=-1)).sum(axis=-1)
+        out = -0.5 * np.sum(y * y, axis=-1) - log_det - _LOG_2PI
+    return np.where(np.isnan(out), -np.inf, out)
+
+
+def _weighted_pose(poses: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Weighted mean pose with the circular mean of the headings."""
+    xy = weights @ poses[:, :2]
+    heading = math.atan2(float(weights @ np.sin(poses[:, 2])), float(weights @ np.cos(poses[:, 2])))
+    return np.array([xy[0], xy[1], heading])
+
+
+def _systematic(weights: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Systematic resampling: indices (N,) of the particles kept."""
+    N = len(weights)
+    positions = (rng.random() + np.arange(N)) / N
+    cum = np.cumsum(weights)
+    cum[-1] = 1.0
+    return np.searchsorted(cum, positions, side="right").clip(0, N - 1)
+
+
+def _finite(value, name: str) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a real-valued array: {exc}") from None
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} holds NaN or inf")
+    return arr
+
+
+def _scan(scan) -> np.ndarray:
+    arr = _finite(scan, "scan")
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"scan must have shape (M, 2) of (range, bearing), got {arr.shape}")
+    if (arr[:, 0] < 0.0).any():
+        raise ValueError("scan holds a negative range")
+    out = arr.copy()
+    out[:, 1] = wrap_angle(out[:, 1])
+    return out
