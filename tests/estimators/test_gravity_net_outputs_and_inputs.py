@@ -68,7 +68,8 @@ def test_image_size_that_is_not_an_int_or_a_pair_of_ints_raises_a_value_error(ba
 
 def test_wrong_input_size_message_names_the_expected_height_then_width():
     net = GravityNet(image_size=(32, 48), width=1, hidden=2, pool=1)
-    with pytest.raises(ValueError, match="^" + re.escape("expected input N x 3 x 32 x 48, got shape (1, 3, 48, 32)") + "$"):
+    message = re.escape("expected input N x 3 x 32 x 48, got shape (1, 3, 48, 32)")
+    with pytest.raises(ValueError, match="^" + message + "$"):
         net(torch.zeros(1, 3, 48, 32))
 
 

@@ -7,8 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from navzoo.estimators.filters import solve_lower, solve_lower_transposed, tria, tria_numpy
-from navzoo.estimators.filters import triangular
+from navzoo.estimators.filters import solve_lower, solve_lower_transposed, tria, tria_numpy, triangular
 
 RNG = np.random.default_rng(7)
 A = RNG.normal(size=(40, 2, 6))
