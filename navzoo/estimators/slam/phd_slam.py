@@ -96,7 +96,7 @@ from navzoo.estimators.filters import (
     tria,
 )
 
-from .gmphd import GaussianMixture, GaussianMixturePHD
+from .gmphd import GaussianMixture, GaussianMixturePHD, _finite
 from .models import OdometryModel, RangeBearingSensor
 
 __all__ = ["PHDSLAM", "SLAMEstimate"]
@@ -491,16 +491,6 @@ def _systematic(weights: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     cum = np.cumsum(weights)
     cum[-1] = 1.0
     return np.searchsorted(cum, positions, side="right").clip(0, N - 1)
-
-
-def _finite(value, name: str) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real-valued array: {exc}") from None
-    if not np.isfinite(arr).all():
-        raise ValueError(f"{name} holds NaN or inf")
-    return arr
 
 
 def _scan(scan) -> np.ndarray:

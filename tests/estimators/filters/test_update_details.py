@@ -83,3 +83,11 @@ def test_one_batched_argument_broadcasts_the_factor_like_a_loop(name):
         np.testing.assert_allclose(S_new[i], S1, rtol=1e-12, atol=1e-14)
         np.testing.assert_allclose(mean[i], m1, rtol=1e-12, atol=1e-14)
         np.testing.assert_allclose(ll[i], l1, rtol=1e-12)
+
+
+def test_the_package_exports_the_shared_square_root_update_of_sqrt_update():
+    from navzoo.estimators import filters
+    from navzoo.estimators.filters import sqrt_update
+
+    assert filters.sqrt_kalman_update is sqrt_update.sqrt_kalman_update
+    assert filters.MeasurementPrediction is sqrt_update.MeasurementPrediction
