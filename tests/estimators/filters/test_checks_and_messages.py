@@ -23,15 +23,7 @@ from navzoo.estimators.filters import (
     srckf_update,
 )
 
-MEAN = np.array([10.0, 2.0])
-S = np.array([[0.5, 0.0], [0.1, 0.4]])
-S_R = np.diag([0.3, 0.02])
-POSE = np.array([0.0, 0.0, 0.1])
-Z = np.array([10.1, 0.1])
-
-
-def h(X):
-    return range_bearing(POSE, X)
+from .cases import MEAN, POSE, S_R, S, Z, h
 
 
 def jac(x):
