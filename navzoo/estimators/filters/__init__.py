@@ -11,7 +11,8 @@ per-state objects:
   likelihood q(z), 33-45 for the component update).
 - ``ekf_measurement``, ``ekf_update`` (``ekf``): the linearised filter of RB-PHD-SLAM with
   the same signatures and analytic Jacobians from the caller.
-- ``sqrt_kalman_update``, ``MeasurementPrediction`` (``sqrt_update``): the update both share.
+- ``sqrt_kalman_update``, ``kalman_gain``, ``MeasurementPrediction`` (``sqrt_update``): the
+  update both share.
 - ``range_bearing``, ``range_bearing_jacobians`` (``range_bearing``): the sensor model.
 
 A measurement step returns ``MeasurementPrediction(z_hat, S_zz, P_xz, Z_dev)``; the update
@@ -34,7 +35,7 @@ diagonal, a singular noise factor) raises ``ValueError`` naming the argument.
 from .cubature import cubature_points, srckf_measurement, srckf_update
 from .ekf import ekf_measurement, ekf_update
 from .range_bearing import range_bearing, range_bearing_jacobians
-from .sqrt_update import MeasurementPrediction, sqrt_kalman_update
+from .sqrt_update import MeasurementPrediction, kalman_gain, sqrt_kalman_update
 from .triangular import solve_lower, solve_lower_transposed, tria, tria_numpy
 
 __all__ = [
@@ -42,6 +43,7 @@ __all__ = [
     "cubature_points",
     "ekf_measurement",
     "ekf_update",
+    "kalman_gain",
     "range_bearing",
     "range_bearing_jacobians",
     "solve_lower",

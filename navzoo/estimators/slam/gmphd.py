@@ -76,13 +76,13 @@ from navzoo.estimators.filters import (
     ekf_update,
     range_bearing,
     range_bearing_jacobians,
-    solve_lower,
     srckf_measurement,
     srckf_update,
     tria,
 )
 
 from .models import RangeBearingSensor
+from .reduction import cap_numpy, merge_numpy, prune_numpy, reduce_segments
 
 __all__ = ["GaussianMixture", "GaussianMixturePHD", "PHDUpdate"]
 
@@ -184,9 +184,13 @@ class GaussianMixturePHD:
         inverse measurement model, weight ``birth_weight``, factor ``tria(G S_R)`` scaled."""
         pose = _pose(pose)
         z = _scan(measurements, "measurements")
-        r, heading = z[:, 0], pose[2] + z[:, 1]
+        return self.birth_batch(np.broadcast_to(pose, (len(z), 3)), z)
+
+    def birth_batch(self, poses: np.ndarray, z: np.ndarray) -> GaussianMixture:
+        """``birth`` of checked measurements ``z`` (B, 2), each taken at its own pose (B, 3)."""
+        r, heading = z[:, 0], poses[:, 2] + z[:, 1]
         c, s = np.cos(heading), np.sin(heading)
-        means = pose[:2] + r[:, None] * np.column_stack([c, s])
+        means = poses[:, :2] + r[:, None] * np.column_stack([c, s])
         G = np.empty((len(z), 2, 2))
         G[:, 0, 0], G[:, 0, 1], G[:, 1, 0], G[:, 1, 1] = c, -r * s, s, r * c
         S = tria(G @ (self.birth_sqrt_scale * self.sensor.S_R))
@@ -256,51 +260,28 @@ class GaussianMixturePHD:
     # -- reduction and read-out --------------------------------------------------------
     def prune(self, mixture: GaussianMixture) -> GaussianMixture:
         """Drop components with weight < ``prune_threshold`` (no renormalisation)."""
-        return mixture.select(mixture.weights >= self.prune_threshold)
+        return GaussianMixture(*prune_numpy(*mixture, self.prune_threshold))
 
     def merge(self, mixture: GaussianMixture) -> GaussianMixture:
         """Greedy Mahalanobis merging (Vo and Ma), heaviest first; merged factors by ``tria``.
 
-        Components are returned in order of their cluster's heaviest member."""
-        w, mu, S = mixture
-        J = len(w)
-        if J <= 1:
-            return mixture
-        diff = mu[None, :, :] - mu[:, None, :]  # [c, i] = mu_i - mu_c
-        with np.errstate(divide="ignore", invalid="ignore"):
-            y = solve_lower(np.broadcast_to(S, (J, J, 2, 2)), diff[..., None])[..., 0]
-        d2 = np.nan_to_num(np.sum(y * y, axis=-1), nan=np.inf)
-        np.fill_diagonal(d2, 0.0)
-        close = d2 <= self.merge_threshold
-        labels = np.full(J, -1)
-        n = 0
-        for c in np.argsort(-w, kind="stable"):
-            if labels[c] < 0:
-                labels[close[c] & (labels < 0)] = n
-                n += 1
-        W = np.bincount(labels, weights=w, minlength=n)
-        safe_W = np.where(W > 0.0, W, 1.0)
-        means = np.column_stack([np.bincount(labels, weights=w * mu[:, k], minlength=n) for k in range(2)])
-        sizes = np.bincount(labels, minlength=n)
-        means = np.where((W > 0.0)[:, None], means / safe_W[:, None], mu[_first_member(labels, n)])
-        covs = S[_first_member(labels, n)].copy()
-        for k in np.flatnonzero(sizes > 1):
-            members = np.flatnonzero(labels == k)
-            a = np.sqrt(w[members] / safe_W[k])[:, None, None]
-            d = (mu[members] - means[k])[:, :, None]
-            blocks = np.concatenate([a * S[members], a * d], axis=2)  # (n_k, 2, 3)
-            covs[k] = tria(np.concatenate(list(blocks), axis=1))
-        return GaussianMixture(W, means, covs)
+        Components are returned in order of their cluster's heaviest member (``reduction``)."""
+        return GaussianMixture(*merge_numpy(*mixture, self.merge_threshold))
 
     def cap(self, mixture: GaussianMixture) -> GaussianMixture:
         """At most ``max_components`` components, the heaviest, in order of decreasing weight."""
-        if len(mixture) <= self.max_components:
-            return mixture
-        return mixture.select(np.argsort(-mixture.weights, kind="stable")[: self.max_components])
+        return GaussianMixture(*cap_numpy(*mixture, self.max_components))
 
     def reduce(self, mixture: GaussianMixture) -> GaussianMixture:
-        """``cap(merge(prune(mixture)))``."""
-        return self.cap(self.merge(self.prune(mixture)))
+        """``cap(merge(prune(mixture)))``, by ``reduction.reduce_segments`` (numba)."""
+        return self.reduce_batch(mixture, np.array([0, len(mixture)]))[0]
+
+    def reduce_batch(self, mixture: GaussianMixture, offsets) -> tuple[GaussianMixture, np.ndarray]:
+        """``reduce`` of each mixture ``offsets[p]:offsets[p + 1]`` of the back-to-back
+        ``mixture``; returns the reduced mixtures back to back and their offsets."""
+        w, mu, S, off = reduce_segments(*mixture, offsets, self.prune_threshold, self.merge_threshold,
+                                        self.max_components)
+        return GaussianMixture(w, mu, S), off
 
     def extract(self, mixture: GaussianMixture) -> np.ndarray:
         """Landmark estimates (K, 2): the means of components with weight > ``extract_threshold``."""
@@ -332,13 +313,6 @@ def _log_add_kappa(log_num: np.ndarray, log_kappa: float) -> np.ndarray:
             total = np.exp(log_kappa - t) + np.exp(log_num[ok] - t[:, None]).sum(axis=1)
         out[ok] = t + np.log(total)
     return out
-
-
-def _first_member(labels: np.ndarray, n: int) -> np.ndarray:
-    """Index of the first component of each cluster 0..n-1."""
-    first = np.full(n, len(labels))
-    np.minimum.at(first, labels, np.arange(len(labels)))
-    return first
 
 
 def _finite(value, name: str) -> np.ndarray:

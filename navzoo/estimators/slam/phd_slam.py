@@ -88,6 +88,7 @@ from navzoo.estimators.filters import (
     cubature_points,
     ekf_measurement,
     ekf_update,
+    kalman_gain,
     range_bearing,
     range_bearing_jacobians,
     solve_lower,
@@ -97,7 +98,9 @@ from navzoo.estimators.filters import (
 )
 
 from .gmphd import GaussianMixture, GaussianMixturePHD, _finite
+from .innovation import detection_weights, innovations
 from .models import OdometryModel, RangeBearingSensor
+from .segments import gather_segments, segment_logsumexp, segment_sums
 
 __all__ = ["PHDSLAM", "SLAMEstimate"]
 
@@ -130,7 +133,8 @@ class SLAMEstimate(NamedTuple):
 class _Batch(NamedTuple):
     """The batched map update of all particles (see ``PHDSLAM._update_maps``)."""
 
-    posteriors: list
+    posterior: GaussianMixture  # every particle's updated map, back to back
+    offsets: np.ndarray  # (N + 1,)
     log_weight_increment: np.ndarray
     unexplained: np.ndarray  # (M, N)
 
@@ -184,12 +188,18 @@ class PHDSLAM:
         N = self.num_particles
         self.poses = np.tile(pose0, (N, 1))
         self.poses[:, 2] = wrap_angle(self.poses[:, 2])
-        self.maps = [GaussianMixture.empty() for _ in range(N)]
+        self._map = GaussianMixture.empty()  # every particle's map, back to back
+        self._offsets = np.zeros(N + 1, dtype=np.int64)  # particle p owns _offsets[p]:_offsets[p + 1]
         self.log_weights = np.zeros(N)
         self.weight_resets = 0
         self._birth_poses = self.poses.copy()
         self._birth_scan = np.zeros((0, 2))
         self._birth_rows = np.zeros((0, N), dtype=bool)
+
+    @property
+    def maps(self) -> list[GaussianMixture]:
+        """Each particle's GM-PHD map (copies of slices of the back-to-back store)."""
+        return [self._map.select(slice(self._offsets[p], self._offsets[p + 1])) for p in range(self.num_particles)]
 
     # -- one scan --------------------------------------------------------------------
     def step(self, odometry, dt: float, scan) -> SLAMEstimate:
@@ -211,16 +221,10 @@ class PHDSLAM:
         poses = integrate_pose(prev, v, w, dt)
         S_pose = self._pose_sqrt(prev, u, dt) if self.pose_spread == "predictive" else None
 
-        # 2. births from the previous scan, then the batched update
-        priors = []
-        for p in range(N):
-            mix = self.maps[p]
-            rows = self._birth_rows[:, p]
-            if rows.any():
-                mix = mix.concatenate(self.phd.birth(self._birth_poses[p], self._birth_scan[rows]))
-            priors.append(mix)
-        batch = self._update_maps(priors, poses, S_pose, Z)
-        maps = [self.phd.reduce(post) for post in batch.posteriors]
+        # 2. births from the previous scan, then the batched update and reduction
+        prior, prior_offsets = self._with_births()
+        batch = self._update_maps(prior, prior_offsets, poses, S_pose, Z)
+        reduced, offsets = self.phd.reduce_batch(batch.posterior, batch.offsets)
 
         # 3. weights
         log_w = self.log_weights + batch.log_weight_increment
@@ -233,11 +237,11 @@ class PHDSLAM:
         weights /= weights.sum()
         ess = float(1.0 / np.sum(weights * weights))
 
-        counts = np.array([m.expected_count() for m in maps])
+        counts = segment_sums(reduced.weights, offsets)
         best = int(np.argmax(weights))
         estimate = SLAMEstimate(
             pose=_weighted_pose(poses, weights),
-            map=self.phd.extract(maps[best]),
+            map=self.phd.extract(reduced.select(slice(offsets[best], offsets[best + 1]))),
             count=float(weights @ counts),
             ess=ess,
             resampled=False,
@@ -254,12 +258,26 @@ class PHDSLAM:
             log_w = np.zeros(N)
             estimate = estimate._replace(resampled=True)
         self.poses = poses[keep]
-        self.maps = [maps[i] for i in keep]
+        self._map, self._offsets = gather_segments(reduced, offsets, keep)
         self.log_weights = log_w
         self._birth_poses = self.poses.copy()
         self._birth_scan = Z
         self._birth_rows = batch.unexplained[:, keep]
         return estimate
+
+    def _with_births(self) -> tuple[GaussianMixture, np.ndarray]:
+        """Every particle's map followed by its births from the previous scan's unexplained
+        rows (at the particle's pose then), back to back, and the offsets."""
+        p_idx, m_idx = np.nonzero(self._birth_rows.T)  # particle-major, scan order within one
+        if not len(p_idx):
+            return self._map, self._offsets
+        births = self.phd.birth_batch(self._birth_poses[p_idx], self._birth_scan[m_idx])
+        N = self.num_particles
+        pid = np.concatenate([np.repeat(np.arange(N), np.diff(self._offsets)), p_idx])
+        order = np.argsort(pid, kind="stable")  # each particle's components, then its births
+        sizes = np.bincount(pid, minlength=N)
+        merged = self._map.concatenate(births).select(order)
+        return merged, np.concatenate([[0], np.cumsum(sizes)])
 
     # -- pose cubature (eqs 16-19) ---------------------------------------------------
     def _pose_sqrt(self, prev: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
@@ -278,16 +296,20 @@ class PHDSLAM:
         return tria(np.swapaxes(dev, 1, 2) / math.sqrt(pts.shape[1]))
 
     # -- the batched GM-PHD update and the weight ------------------------------------
-    def _update_maps(self, priors: list, poses: np.ndarray, S_pose, Z: np.ndarray) -> _Batch:
-        """Eqs 30-32 for every particle's map at once, and each particle's log-weight increment."""
+    def _update_maps(self, prior: GaussianMixture, offsets: np.ndarray, poses: np.ndarray, S_pose,
+                     Z: np.ndarray) -> _Batch:
+        """Eqs 30-32 for every particle's map at once (``prior`` back to back, delimited by
+        ``offsets``), and each particle's log-weight increment.
+
+        The posterior holds the components a reduction keeps: since ``reduce`` prunes first
+        and pruning looks at each weight alone, detected components lighter than
+        ``prune_threshold`` are left out here (the reduced maps are the same); the particle
+        weight uses every one of them."""
         sensor, phd = self.sensor, self.phd
-        N, M = len(priors), len(Z)
-        sizes = np.array([len(m) for m in priors])
-        offsets = np.concatenate([[0], np.cumsum(sizes)])
+        N, M = len(offsets) - 1, len(Z)
+        sizes = np.diff(offsets)
         pid = np.repeat(np.arange(N), sizes)
-        w = np.concatenate([m.weights for m in priors])
-        mu = np.concatenate([m.means for m in priors]).reshape(-1, 2)
-        S = np.concatenate([m.sqrt_covs for m in priors]).reshape(-1, 2, 2)
+        w, mu, S = prior
         rb = range_bearing(poses[pid], mu)
         in_view = (np.abs(rb[:, 1]) <= 0.5 * sensor.fov) & (rb[:, 0] <= sensor.max_range + sensor.range_buffer)
         band = in_view & (rb[:, 0] > sensor.max_range - sensor.range_buffer) & (w >= phd.extract_threshold)
@@ -299,34 +321,50 @@ class PHDSLAM:
         p_d = sensor.p_d
         kappa = sensor.clutter_intensity
         log_kappa = math.log(kappa) if kappa > 0.0 else -math.inf
+        # m-bar of the single-feature weight: the heaviest in-view component of each particle
+        has = view_sizes > 0
+        order = np.lexsort((-w[view], pv))  # by particle, heaviest first
+        chosen = order[view_offsets[:-1][has]]  # index into the view list, one per particle with a view
+        slot = np.full(N, -1)
+        slot[has] = np.arange(len(chosen))
+        m_bar = mu[view[chosen]]  # (P, 2)
 
         if K:
-            new_means, new_S, log_q, S_zz = self._kalman(mu[view], S[view], poses[pv],
-                                                         None if S_pose is None else S_pose[pv], Z)
+            new_means, new_S, log_q, S_zz, log_post_det = self._kalman(
+                mu[view], S[view], poses[pv], None if S_pose is None else S_pose[pv], Z, m_bar[slot[pv]])
         else:
             new_means, new_S, log_q, S_zz = np.zeros((M, 0, 2)), np.zeros((0, 2, 2)), np.zeros((M, 0)), None
+            log_post_det = np.zeros((M, 0))
         with np.errstate(divide="ignore"):
-            log_num = np.log(p_d * w[view]) + log_q  # (M, K)
-        log_den = _segment_log_add_kappa(log_num, pv, view_sizes, view_offsets, log_kappa)  # (M, N)
-        den = log_den[:, pv]
-        finite = np.isfinite(den)
-        log_det_w = np.full((M, K), -np.inf)
-        log_det_w[finite] = log_num[finite] - den[finite]
-        w_det = np.exp(log_det_w)
+            log_pd_w = np.log(p_d * w[view])
+        _, log_det_w, w_det, det_post = detection_weights(log_q, log_pd_w, view_offsets, log_kappa, log_post_det)
         w_miss = w.copy()
         w_miss[view] *= 1.0 - p_d
         if band.any():  # gmphd's band rule: the unclaimed part of p_d w stays on a mapped landmark
             unclaimed = p_d * w[view] - w_det.sum(axis=0)
             w_miss[view] += np.where(band[view], np.maximum(unclaimed, 0.0), 0.0)
 
-        posteriors = []
-        for p in range(N):
-            a, b = offsets[p], offsets[p + 1]
-            c, d = view_offsets[p], view_offsets[p + 1]
-            k = d - c
-            detected = GaussianMixture(w_det[:, c:d].reshape(-1), new_means[:, c:d].reshape(-1, 2),
-                                       np.broadcast_to(new_S[c:d], (M, k, 2, 2)).reshape(-1, 2, 2))
-            posteriors.append(GaussianMixture(w_miss[a:b], mu[a:b], S[a:b]).concatenate(detected))
+        # the posterior of particle p: its J_p missed-detection components (prior order), then
+        # for each measurement in scan order its updated in-view components heavy enough to stay
+        kept = w_det >= phd.prune_threshold  # (M, K)
+        kept_m, kept_k = np.nonzero(kept)
+        order_det = np.lexsort((kept_k, kept_m, pv[kept_k]))  # particle, then measurement, then component
+        kept_m, kept_k = kept_m[order_det], kept_k[order_det]
+        det_sizes = np.bincount(pv[kept_k], minlength=N)
+        post_sizes = sizes + det_sizes
+        post_offsets = np.concatenate([[0], np.cumsum(post_sizes)])
+        T = int(post_offsets[-1])
+        post_w, post_mu, post_S = np.empty(T), np.empty((T, 2)), np.empty((T, 2, 2))
+        miss_at = post_offsets[pid] + np.arange(len(w)) - offsets[pid]
+        post_w[miss_at], post_mu[miss_at], post_S[miss_at] = w_miss, mu, S
+        if len(kept_k):
+            det_offsets = np.concatenate([[0], np.cumsum(det_sizes)])
+            kp = pv[kept_k]
+            det_at = post_offsets[kp] + sizes[kp] + np.arange(len(kept_k)) - det_offsets[kp]
+            post_w[det_at] = w_det[kept_m, kept_k]
+            post_mu[det_at] = new_means[kept_m, kept_k]
+            post_S[det_at] = new_S[kept_k]
+        posterior = GaussianMixture(post_w, post_mu, post_S)
 
         if K:  # births: measurements no in-view component of the particle gates
             log_det = 2.0 * np.log(np.diagonal(S_zz, axis1=-2, axis2=-1)).sum(axis=-1)
@@ -339,70 +377,69 @@ class PHDSLAM:
             explained = np.zeros((M, N), dtype=bool)
         unexplained = ~explained & (Z[:, 0] <= sensor.max_range - sensor.range_buffer)[:, None]
 
-        increment = self._log_weight_increment(w, mu, S, pid, offsets, w_miss, view, pv, view_sizes,
-                                               log_q, log_det_w, new_means, new_S, log_kappa, M)
-        return _Batch(posteriors, increment, unexplained)
+        increment = self._log_weight_increment(w, mu, S, pid, w_miss, pv, view_sizes, log_q, w_det, det_post,
+                                               chosen, slot, m_bar, log_kappa, M)
+        return _Batch(posterior, post_offsets, increment, unexplained)
 
-    def _kalman(self, mu, S, poses, S_pose, Z):
+    def _kalman(self, mu, S, poses, S_pose, Z, points):
         """Measurement prediction of the K in-view components (each with its particle's pose)
         and the update against all M measurements: means (M, K, 2), factors (K, 2, 2),
-        ``log q`` (M, K), ``S_zz`` (K, 2, 2)."""
+        ``log q`` (M, K), ``S_zz`` (K, 2, 2), and the updated Gaussians' log-densities at
+        ``points`` (K, 2) (M, K). The factors and gains once per component (``filters``),
+        the M x K pairs by ``innovation.innovations``."""
         S_R = self.sensor.S_R
+        K = len(mu)
         if S_pose is None:
             if self.transform == "srckf":
                 pred = srckf_measurement(lambda X: range_bearing(poses[:, None, :], X), mu, S, S_R, angle_dims=(1,))
-                out = srckf_update(mu, S, Z[:, None, :], pred.z_hat, pred.S_zz, pred.P_xz, S_R, pred.Z_dev,
-                                   angle_dims=(1,))
+                update, X_dev = srckf_update, None
             else:
                 pred = ekf_measurement(lambda x: range_bearing(poses, x),
                                        lambda x: range_bearing_jacobians(poses, x)[0], mu, S, S_R, angle_dims=(1,))
-                out = ekf_update(mu, S, Z[:, None, :], pred.z_hat, pred.S_zz, pred.P_xz, S_R, pred.Z_dev,
-                                 angle_dims=(1,))
-            return out[0], out[1], out[2], pred.S_zz
-        # joint [pose; landmark] Gaussian centred on the sampled pose (eqs 20-24, 33-39)
-        K = len(mu)
-        x = np.concatenate([poses, mu], axis=1)
-        S_j = np.zeros((K, 5, 5))
-        S_j[:, :3, :3] = S_pose
-        S_j[:, 3:, 3:] = S
-        if self.transform == "srckf":
-            pred = srckf_measurement(lambda X: range_bearing(X[..., :3], X[..., 3:]), x, S_j, S_R, angle_dims=(1,))
-            rows = S_j[:, 3:, :] / math.sqrt(2.0)
-            X_dev = np.concatenate([rows, -rows], axis=-1)  # landmark rows of the cubature deviations (eq 40)
-            update = srckf_update
-        else:
-            def jacobian(xx):
-                J_l, J_p = range_bearing_jacobians(xx[..., :3], xx[..., 3:])
-                return np.concatenate([J_p, J_l], axis=-1)
+                update, X_dev = ekf_update, None
+            P_xz = pred.P_xz
+        else:  # joint [pose; landmark] Gaussian centred on the sampled pose (eqs 20-24, 33-39)
+            x = np.concatenate([poses, mu], axis=1)
+            S_j = np.zeros((K, 5, 5))
+            S_j[:, :3, :3] = S_pose
+            S_j[:, 3:, 3:] = S
+            if self.transform == "srckf":
+                pred = srckf_measurement(lambda X: range_bearing(X[..., :3], X[..., 3:]), x, S_j, S_R,
+                                         angle_dims=(1,))
+                rows = S_j[:, 3:, :] / math.sqrt(2.0)
+                X_dev = np.concatenate([rows, -rows], axis=-1)  # landmark rows of the cubature deviations (eq 40)
+                update = srckf_update
+            else:
+                def jacobian(xx):
+                    J_l, J_p = range_bearing_jacobians(xx[..., :3], xx[..., 3:])
+                    return np.concatenate([J_p, J_l], axis=-1)
 
-            pred = ekf_measurement(lambda xx: range_bearing(xx[..., :3], xx[..., 3:]), jacobian, x, S_j, S_R,
-                                   angle_dims=(1,))
-            X_dev = S_j[:, 3:, :]
-            update = ekf_update
-        means, S_new, log_q = update(mu, S, Z[:, None, :], pred.z_hat, pred.S_zz, pred.P_xz[:, 3:, :], S_R,
-                                     pred.Z_dev, X_dev=X_dev, angle_dims=(1,))
-        return means, S_new, log_q, pred.S_zz
+                pred = ekf_measurement(lambda xx: range_bearing(xx[..., :3], xx[..., 3:]), jacobian, x, S_j, S_R,
+                                       angle_dims=(1,))
+                X_dev = S_j[:, 3:, :]
+                update = ekf_update
+            P_xz = pred.P_xz[:, 3:, :]
+        # the z-independent part once per component (the measurement is the prediction itself)
+        _, new_S, _ = update(mu, S, pred.z_hat, pred.z_hat, pred.S_zz, P_xz, S_R, pred.Z_dev, X_dev=X_dev,
+                             angle_dims=(1,))
+        gain = kalman_gain(pred.S_zz, P_xz)
+        log_q, means, log_post = innovations(Z, pred.z_hat, pred.S_zz, gain, mu, new_S, points)
+        return means, new_S, log_q, pred.S_zz, log_post
 
-    def _log_weight_increment(self, w, mu, S, pid, offsets, w_miss, view, pv, view_sizes, log_q, log_det_w,
-                              new_means, new_S, log_kappa, M):
+    def _log_weight_increment(self, w, mu, S, pid, w_miss, pv, view_sizes, log_q, w_det, det_post, chosen, slot,
+                              m_bar, log_kappa, M):
         """Single-feature strategy per particle (empty-set where nothing is in view), with
         the shared factors ``kappa^(|Z|-1)`` and ``exp(-lambda)`` dropped (module docstring)."""
-        N = len(offsets) - 1
+        N = len(view_sizes)
         p_d = self.sensor.p_d
         prior_mass = np.bincount(pid, weights=w, minlength=N)
-        post_mass = np.bincount(pid, weights=w_miss, minlength=N) + np.bincount(pv, weights=np.exp(log_det_w).sum(
-            axis=0), minlength=N)
+        post_mass = np.bincount(pid, weights=w_miss, minlength=N) + np.bincount(pv, weights=w_det.sum(axis=0),
+                                                                                minlength=N)
         delta_mass = post_mass - prior_mass
         empty = delta_mass + (log_kappa if M else 0.0)
-        has = view_sizes > 0
-        if not has.any():
+        parts = np.flatnonzero(view_sizes > 0)
+        if not len(parts):
             return empty
-        # the heaviest in-view component of each particle that has one
-        order = np.lexsort((-w[view], pv))  # by particle, heaviest first
-        first = np.concatenate([[0], np.cumsum(view_sizes)])[:-1][has]
-        chosen = order[first]  # index into the view list, one per particle with a view
-        parts = np.flatnonzero(has)
-        m_bar = mu[view[chosen]]  # (P, 2)
         with np.errstate(divide="ignore"):
             log_miss = math.log(1.0 - p_d) if p_d < 1.0 else -math.inf
             log_pd = math.log(p_d) if p_d > 0.0 else -math.inf
@@ -413,21 +450,14 @@ class PHDSLAM:
                 log_A = np.logaddexp(log_miss + log_kappa, log_pd + log_sum_q)
             else:
                 log_A = np.full(len(parts), log_miss)
-        slot = np.full(N, -1)
-        slot[parts] = np.arange(len(parts))
         # prior PHD at m̄: every prior component of those particles
         sel = slot[pid] >= 0
         lp_terms = _log_gauss(m_bar[slot[pid[sel]]], mu[sel], S[sel])
         with np.errstate(divide="ignore"):
-            log_prior = _segment_logsumexp(np.log(w[sel]) + lp_terms, slot[pid[sel]], len(parts))
+            log_prior = segment_logsumexp(np.log(w[sel]) + lp_terms, slot[pid[sel]], len(parts))
             miss_terms = np.log(w_miss[sel]) + lp_terms
         # posterior PHD at m̄: missed-detection components (same Gaussians) and detected ones
-        vsel = slot[pv] >= 0  # every view component belongs to a particle with a view
-        det_terms = log_det_w[:, vsel] + _log_gauss(m_bar[slot[pv[vsel]]][None, :, :], new_means[:, vsel],
-                                                      new_S[vsel][None])
-        values = np.concatenate([miss_terms, det_terms.reshape(-1)])
-        ids = np.concatenate([slot[pid[sel]], np.tile(slot[pv[vsel]], M)])
-        log_post = _segment_logsumexp(values, ids, len(parts))
+        log_post = np.logaddexp(segment_logsumexp(miss_terms, slot[pid[sel]], len(parts)), det_post[parts])
         with np.errstate(invalid="ignore"):
             single = np.where(np.isneginf(log_A), -np.inf, log_A + log_prior - log_post)
         single = np.where(np.isnan(single), -np.inf, single)
@@ -437,36 +467,6 @@ class PHDSLAM:
 
 
 # -- helpers ---------------------------------------------------------------------------
-def _segment_log_add_kappa(log_num, pv, sizes, offsets, log_kappa):
-    """``log(kappa + sum_{j of particle p} exp(log_num[:, j]))`` (M, N), max-shifted per segment
-    (``-inf`` where ``kappa = 0`` and every term is 0)."""
-    M, N = log_num.shape[0], len(sizes)
-    seg_max = np.full((M, N), -np.inf)
-    nonempty = np.flatnonzero(sizes > 0)
-    if len(nonempty) and M:
-        seg_max[:, nonempty] = np.maximum.reduceat(log_num, offsets[nonempty], axis=1)
-    top = np.maximum(seg_max, log_kappa)
-    ok = np.isfinite(top)
-    safe = np.where(ok, top, 0.0)
-    with np.errstate(under="ignore"):
-        total = np.exp(log_kappa - safe)
-        if len(nonempty) and M:
-            total[:, nonempty] += np.add.reduceat(np.exp(log_num - safe[:, pv]), offsets[nonempty], axis=1)
-    with np.errstate(divide="ignore"):
-        return np.where(ok, safe + np.log(total), -np.inf)
-
-
-def _segment_logsumexp(values: np.ndarray, ids: np.ndarray, n: int) -> np.ndarray:
-    """``log sum exp`` of ``values`` grouped by ``ids`` in [0, n); ``-inf`` for an empty or all--inf group."""
-    top = np.full(n, -np.inf)
-    np.maximum.at(top, ids, values)
-    safe = np.where(np.isfinite(top), top, 0.0)
-    with np.errstate(under="ignore"):
-        sums = np.bincount(ids, weights=np.exp(values - safe[ids]), minlength=n)
-    with np.errstate(divide="ignore"):
-        return np.where(np.isfinite(top), safe + np.log(sums), -np.inf)
-
-
 def _log_gauss(x: np.ndarray, mean: np.ndarray, S: np.ndarray) -> np.ndarray:
     """``log N(x; mean, S S^T)`` for 2-D points, batched (a singular factor gives ``-inf``)."""
     d = (x - mean)[..., None]

@@ -34,6 +34,21 @@ def _run_filter(run, n, transform, pose_spread, steps, seed=0):
     return slam, [slam.step(run.odometry[k], run.dt, run.scans[k]) for k in range(steps)]
 
 
+def _update(slam, maps, poses, S_pose, Z):
+    """``PHDSLAM._update_maps`` of a list of per-particle maps (stored back to back)."""
+    stacked = GaussianMixture(*(np.concatenate(parts) for parts in zip(*maps)))
+    offsets = np.concatenate([[0], np.cumsum([len(m) for m in maps])])
+    return slam._update_maps(stacked, offsets, poses, S_pose, Z)
+
+
+def _posterior(batch, p):
+    return batch.posterior.select(slice(batch.offsets[p], batch.offsets[p + 1]))
+
+
+def _posteriors(batch):
+    return [_posterior(batch, p) for p in range(len(batch.offsets) - 1)]
+
+
 @pytest.fixture(scope="module")
 def default_run():
     return Scenario(seed=TEST_SEED).run()
@@ -70,12 +85,17 @@ def test_known_pose_update_equals_gmphd_update(transform):
     maps = _random_maps(rng, 6, pose)
     Z = _scan_near(rng, maps, pose)
     poses = pose + rng.normal(scale=0.05, size=(6, 3))
-    batch = slam._update_maps(maps, poses, None, Z)
+    batch = _update(slam, maps, poses, None, Z)
     for p in range(6):
         ref = slam.phd.update(maps[p], poses[p], Z)
-        for a, b in zip(batch.posteriors[p], ref.mixture):
+        # every missed-detection component, and the detected ones a reduction does not prune
+        keep = (np.arange(len(ref.mixture)) < len(maps[p])) | (ref.mixture.weights >= slam.phd.prune_threshold)
+        assert (~keep).any()  # the case drops some, so the rule is exercised
+        for a, b in zip(_posterior(batch, p), ref.mixture.select(keep)):
             np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12)
         np.testing.assert_array_equal(batch.unexplained[:, p], ref.unexplained)
+        for a, b in zip(slam.phd.reduce(_posterior(batch, p)), slam.phd.reduce(ref.mixture)):
+            np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12)
 
 
 def _brute_force_increment(phd, sensor, mix, pose, Z):
@@ -107,7 +127,7 @@ def test_weight_increment_equals_brute_force(transform):
     maps[0] = GaussianMixture.empty()  # the empty-set strategy
     Z = _scan_near(rng, maps, pose)
     poses = np.tile(pose, (5, 1))
-    batch = slam._update_maps(maps, poses, None, Z)
+    batch = _update(slam, maps, poses, None, Z)
     ref = [_brute_force_increment(slam.phd, sensor, maps[p], pose, Z) for p in range(5)]
     np.testing.assert_allclose(batch.log_weight_increment, ref, rtol=1e-8, atol=1e-8)
 
@@ -119,10 +139,10 @@ def test_predictive_ekf_with_zero_pose_spread_equals_known_pose():
     maps = _random_maps(rng, 4, pose)
     Z = _scan_near(rng, maps, pose)
     poses = np.tile(pose, (4, 1))
-    a = slam._update_maps(maps, poses, np.zeros((4, 3, 3)), Z)
-    b = slam._update_maps(maps, poses, None, Z)
+    a = _update(slam, maps, poses, np.zeros((4, 3, 3)), Z)
+    b = _update(slam, maps, poses, None, Z)
     np.testing.assert_allclose(a.log_weight_increment, b.log_weight_increment, rtol=1e-9, atol=1e-9)
-    for x, y in zip(a.posteriors, b.posteriors):
+    for x, y in zip(_posteriors(a), _posteriors(b)):
         for u, v in zip(x, y):
             np.testing.assert_allclose(u, v, rtol=1e-9, atol=1e-12)
 
