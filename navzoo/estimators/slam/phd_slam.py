@@ -92,11 +92,10 @@ from navzoo.estimators.filters import (
     range_bearing,
     range_bearing_jacobians,
     solve_lower,
-    srckf_measurement,
-    srckf_update,
     tria,
 )
 
+from .cubature_step import srckf_landmark_step
 from .gmphd import GaussianMixture, GaussianMixturePHD, _finite
 from .innovation import detection_weights, innovations
 from .models import OdometryModel, RangeBearingSensor
@@ -385,46 +384,36 @@ class PHDSLAM:
         """Measurement prediction of the K in-view components (each with its particle's pose)
         and the update against all M measurements: means (M, K, 2), factors (K, 2, 2),
         ``log q`` (M, K), ``S_zz`` (K, 2, 2), and the updated Gaussians' log-densities at
-        ``points`` (K, 2) (M, K). The factors and gains once per component (``filters``),
-        the M x K pairs by ``innovation.innovations``."""
+        ``points`` (K, 2) (M, K). The factors and gains once per component (the SRCKF by
+        ``cubature_step``, the EKF by ``filters``), the M x K pairs by ``innovation``."""
         S_R = self.sensor.S_R
         K = len(mu)
-        if S_pose is None:
-            if self.transform == "srckf":
-                pred = srckf_measurement(lambda X: range_bearing(poses[:, None, :], X), mu, S, S_R, angle_dims=(1,))
-                update, X_dev = srckf_update, None
-            else:
+        if self.transform == "srckf":
+            z_hat, S_zz, gain, new_S = srckf_landmark_step(poses, S_pose, mu, S, S_R)
+        else:
+            if S_pose is None:
                 pred = ekf_measurement(lambda x: range_bearing(poses, x),
                                        lambda x: range_bearing_jacobians(poses, x)[0], mu, S, S_R, angle_dims=(1,))
-                update, X_dev = ekf_update, None
-            P_xz = pred.P_xz
-        else:  # joint [pose; landmark] Gaussian centred on the sampled pose (eqs 20-24, 33-39)
-            x = np.concatenate([poses, mu], axis=1)
-            S_j = np.zeros((K, 5, 5))
-            S_j[:, :3, :3] = S_pose
-            S_j[:, 3:, 3:] = S
-            if self.transform == "srckf":
-                pred = srckf_measurement(lambda X: range_bearing(X[..., :3], X[..., 3:]), x, S_j, S_R,
-                                         angle_dims=(1,))
-                rows = S_j[:, 3:, :] / math.sqrt(2.0)
-                X_dev = np.concatenate([rows, -rows], axis=-1)  # landmark rows of the cubature deviations (eq 40)
-                update = srckf_update
-            else:
+                X_dev, P_xz = None, pred.P_xz
+            else:  # joint [pose; landmark] Gaussian centred on the sampled pose (eqs 20-24, 33-39)
+                x = np.concatenate([poses, mu], axis=1)
+                S_j = np.zeros((K, 5, 5))
+                S_j[:, :3, :3] = S_pose
+                S_j[:, 3:, 3:] = S
+
                 def jacobian(xx):
                     J_l, J_p = range_bearing_jacobians(xx[..., :3], xx[..., 3:])
                     return np.concatenate([J_p, J_l], axis=-1)
 
                 pred = ekf_measurement(lambda xx: range_bearing(xx[..., :3], xx[..., 3:]), jacobian, x, S_j, S_R,
                                        angle_dims=(1,))
-                X_dev = S_j[:, 3:, :]
-                update = ekf_update
-            P_xz = pred.P_xz[:, 3:, :]
-        # the z-independent part once per component (the measurement is the prediction itself)
-        _, new_S, _ = update(mu, S, pred.z_hat, pred.z_hat, pred.S_zz, P_xz, S_R, pred.Z_dev, X_dev=X_dev,
-                             angle_dims=(1,))
-        gain = kalman_gain(pred.S_zz, P_xz)
-        log_q, means, log_post = innovations(Z, pred.z_hat, pred.S_zz, gain, mu, new_S, points)
-        return means, new_S, log_q, pred.S_zz, log_post
+                X_dev, P_xz = S_j[:, 3:, :], pred.P_xz[:, 3:, :]
+            # the z-independent part once per component (the measurement is the prediction itself)
+            _, new_S, _ = ekf_update(mu, S, pred.z_hat, pred.z_hat, pred.S_zz, P_xz, S_R, pred.Z_dev, X_dev=X_dev,
+                                     angle_dims=(1,))
+            z_hat, S_zz, gain = pred.z_hat, pred.S_zz, kalman_gain(pred.S_zz, P_xz)
+        log_q, means, log_post = innovations(Z, z_hat, S_zz, gain, mu, new_S, points)
+        return means, new_S, log_q, S_zz, log_post
 
     def _log_weight_increment(self, w, mu, S, pid, w_miss, pv, view_sizes, log_q, w_det, det_post, chosen, slot,
                               m_bar, log_kappa, M):

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from navzoo.estimators.filters import solve_lower
+from navzoo.estimators.slam.cubature_step import srckf_landmark_step
 from navzoo.estimators.slam.gmphd import GaussianMixture
 from navzoo.estimators.slam.innovation import detection_weights, innovations
 from navzoo.estimators.slam.reduction import reduce_segments
@@ -181,3 +182,27 @@ def test_pair_kernels_reject_an_unknown_backend():
         innovations(Z, z_hat, S_zz, G, mu, S_post, pts, backend="cuda")
     with pytest.raises(ValueError, match="backend='cuda'"):
         detection_weights(np.zeros((2, 3)), np.zeros(3), [0, 3], 0.0, np.zeros((2, 3)), backend="cuda")
+
+
+@pytest.mark.parametrize("joint", [False, True])
+@pytest.mark.parametrize("seed", SEEDS[:8])
+def test_srckf_landmark_step_kernel_equals_the_filters_reference(seed, joint):
+    rng = np.random.default_rng(seed)
+    K = 9
+    poses = np.column_stack([rng.uniform(-5, 5, (K, 2)), rng.uniform(-np.pi, np.pi, K)])
+    means = poses[:, :2] + rng.uniform(2.0, 20.0, (K, 1)) * np.column_stack(
+        [np.cos(b := rng.uniform(-np.pi, np.pi, K)), np.sin(b)])
+    means[0] = poses[0, :2] + 8.0 * np.array([np.cos(poses[0, 2] + np.pi - 1e-3), np.sin(poses[0, 2] + np.pi - 1e-3)])
+    S = _factors(rng, K)
+    S_pose = None
+    if joint:
+        S_pose = np.tril(rng.normal(scale=0.1, size=(K, 3, 3)))
+        S_pose[:, [0, 1, 2], [0, 1, 2]] = np.abs(S_pose[:, [0, 1, 2], [0, 1, 2]])
+        S_pose[1] = 0.0  # an exactly known pose inside the joint form
+    S_R = np.array([[0.3, 0.0], [0.01, 0.02]])
+    a = srckf_landmark_step(poses, S_pose, means, S, S_R, backend="numba")
+    b = srckf_landmark_step(poses, S_pose, means, S, S_R, backend="numpy")
+    for x, y in zip(a, b):
+        np.testing.assert_allclose(x, y, rtol=1e-10, atol=1e-12)
+    with pytest.raises(ValueError, match="backend='x'"):
+        srckf_landmark_step(poses, S_pose, means, S, S_R, backend="x")
