@@ -9,12 +9,15 @@ with the angular counterpart (rad/s^3), where the env reports ``robot_velocity``
 ``hit``, what a collision hit, where the env names it (``info["hit"]``, QuadDepthAvoid). The
 evaluation env gets the keywords of ``EVAL_KWARGS`` for its id (DynamicObstacleNav:
 ``oracle_info=True``, only to read the executed twist); the agent's observation is
-unchanged.
+unchanged. Under a SLAM pose wrapper (``navzoo.wrappers.SlamPose``: ``info["slam_position_error"]``
+and the rest) a record also holds ``slam_pose_rmse`` (m), ``slam_heading_rmse`` (rad) and
+``slam_ospa`` over the episode's steps, and ``slam_final_position_error`` (m) at its last step.
 
 Per cell (``cell_metrics``): the rate of every outcome; mean time to goal and mean path
 length over successful episodes (None without any); mean minimum obstacle distance, mean
 minimum depth and mean jerk over all episodes (None where not reported); ``collision_hits``:
-the fraction of episodes ending in a collision with each kind of obstacle named.
+the fraction of episodes ending in a collision with each kind of obstacle named; with SLAM
+records, the means of their ``slam_*`` values.
 """
 
 from __future__ import annotations
@@ -27,13 +30,18 @@ import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
 
+from navzoo.core.angles import wrap_angle
+
 __all__ = ["run_episode", "run_episodes", "cell_metrics", "evaluate_cells", "episode_outcome", "OUTCOMES",
-           "EVAL_KWARGS"]
+           "EVAL_KWARGS", "SLAM_KEYS"]
 
 #: episode outcomes, in the order the info flags are read (success wins over none: they exclude each other)
 OUTCOMES = ("success", "collision", "out_of_bounds", "flipped", "timeout")
 _FLAGS = {"success": "is_success", "collision": "collision", "out_of_bounds": "out_of_bounds",
           "flipped": "flipped", "timeout": "timeout"}
+
+#: per-episode SLAM figures, recorded when the env reports ``info["slam_position_error"]``
+SLAM_KEYS = ("slam_pose_rmse", "slam_heading_rmse", "slam_ospa", "slam_final_position_error")
 
 #: extra env keywords of evaluation episodes, per env id (privileged info for metrics only)
 EVAL_KWARGS = {"DynamicObstacleNav-v0": {"oracle_info": True}}
@@ -57,7 +65,7 @@ def run_episode(env, policy, seed: int) -> dict[str, Any]:
     """One episode of ``policy`` on ``env`` reset with ``seed``; returns its raw record."""
     obs, info = env.reset(seed=seed)
     state, start = None, np.ones((1,), dtype=bool)
-    ret, steps, twists = 0.0, 0, []
+    ret, steps, twists, slam = 0.0, 0, [], []
     min_gap, min_depth = _min_of(info.get("min_obstacle_dist"), None), _min_of(info.get("min_depth"), None)
     done = False
     while not done:
@@ -70,18 +78,28 @@ def run_episode(env, policy, seed: int) -> dict[str, Any]:
         min_depth = _min_of(info.get("min_depth"), min_depth)
         if "robot_velocity" in info:
             twists.append(np.asarray(info["robot_velocity"], dtype=float))
+        if "slam_position_error" in info:
+            slam.append((float(info["slam_position_error"]), float(info["slam_heading_error"]),
+                         float(info.get("slam_ospa", np.nan))))
         done = terminated or truncated
     jerk = angular_jerk = None
     if len(twists) >= 3:
         dt = env.unwrapped.config.dt
         second = np.diff(np.array(twists), n=2, axis=0) / dt**2
         jerk, angular_jerk = (float(v) for v in np.sqrt((second**2).mean(axis=0)))
-    return {
+    record = {
         "seed": int(seed), "outcome": episode_outcome(info), "return": ret, "steps": steps, "time": float(info["time"]),
         "path_length": float(info["path_length"]) if "path_length" in info else None,
         "min_obstacle_dist": min_gap, "min_depth": min_depth, "jerk": jerk, "angular_jerk": angular_jerk,
         "hit": info.get("hit") or None,
     }
+    if slam:
+        pos, head, ospa = np.array(slam).T
+        head = wrap_angle(head)
+        record.update(slam_pose_rmse=float(np.sqrt(np.mean(pos**2))),
+                      slam_heading_rmse=float(np.sqrt(np.mean(head**2))),
+                      slam_ospa=_mean([o for o in ospa if np.isfinite(o)]), slam_final_position_error=float(pos[-1]))
+    return record
 
 
 def run_episodes(env_id: str, env_kwargs: dict, policy_spec: dict, seeds: list[int]) -> list[dict]:
@@ -128,6 +146,8 @@ def cell_metrics(records: list[dict]) -> dict[str, Any]:
         # collisions by what they hit, as fractions of all episodes (envs that name it: QuadDepthAvoid)
         "collision_hits": {k: float(np.mean([r.get("hit") == k for r in records]))
                            for k in sorted({r["hit"] for r in records if r.get("hit")})},
+        # SLAM pose wrapper: means over the episodes of their pose / heading RMSE, OSPA and final position error
+        **{k: _mean([r.get(k) for r in records]) for k in SLAM_KEYS if any(k in r for r in records)},
     }
 
 

@@ -4,6 +4,16 @@
     navzoo evaluate --run runs/nav_risk/td3/0 --suite nav_paper    # a training run folder
     navzoo evaluate --agent sb3 --checkpoint model.zip --algo td3 --experiment my_td3
     navzoo evaluate --run runs/quad/gru_a3c_cl/0 --suite quad_levels --averaged   # GRU-A3C's weight average
+    navzoo evaluate --run checkpoints/nav_risk/td3 --suite nav_slam --wrapper slam   # with the SLAM pose
+    navzoo evaluate --run checkpoints/nav_risk/td3 --suite nav_slam --wrapper slam:pose_source=odometry
+
+``--wrapper NAME[:KEY=VALUE[,KEY=VALUE...]]`` (repeatable) adds Gymnasium wrappers on top of
+those the agent brings (a run folder's ``wrappers``), outermost last: ``NAME`` is an option of
+the ``wrappers`` config group (``slam``, ``cp``, ``iou``, ``risk``) or a dotted class path, the
+options its keywords (``navzoo.zoo.wrapper_specs``). The result file records them
+(``extra_wrappers``; ``agent.env_wrappers`` is the whole stack that ran, and the config hash
+covers it), and the default experiment name gets ``+NAME...`` (``nav_risk/td3+slam``) so the
+result does not overwrite the one without them.
 
 The result goes to ``<out_dir>/<suite>/<experiment>__seed<k>.json`` (a ``/`` in the name
 becomes ``.``) and holds the env id, a config hash (suite cells + env keywords + agent spec),
@@ -19,6 +29,7 @@ import argparse
 import datetime as dt
 import hashlib
 import json
+import sys
 from pathlib import Path
 
 from omegaconf import OmegaConf
@@ -30,6 +41,7 @@ from navzoo.zoo.policies import POLICY_KINDS
 from navzoo.zoo.provenance import provenance
 from navzoo.zoo.results import result_path
 from navzoo.zoo.suites import SUITES, get_suite
+from navzoo.zoo.wrapper_specs import parse_wrapper_args, wrapper_label
 
 __all__ = ["evaluate", "spec_from_run", "main", "ALGOS"]
 
@@ -89,9 +101,15 @@ def _check_policy(env_id: str, env_kwargs: dict, spec: dict) -> None:
 
 def evaluate(suite_name: str, spec: dict, experiment: str, seed: int = 0, env_kwargs: dict | None = None,
              episodes: int | None = None, workers: int = 2, out_dir: str | Path = "results",
-             progress: bool = True) -> tuple[dict, Path]:
-    """Evaluate ``spec`` on a suite; returns (result dict, path of the written JSON)."""
+             progress: bool = True, extra_wrappers: list[dict] | None = None) -> tuple[dict, Path]:
+    """Evaluate ``spec`` on a suite; returns (result dict, path of the written JSON).
+
+    ``extra_wrappers``: wrapper specs applied on top of the agent's own ``env_wrappers`` (recorded
+    in the result as ``extra_wrappers``)."""
     suite = get_suite(suite_name)
+    extra = [dict(w) for w in extra_wrappers or ()]
+    if extra:
+        spec = {**spec, "env_wrappers": [*(spec.get("env_wrappers") or []), *extra]}
     env_kwargs = dict(env_kwargs or {})
     cells = [(c.name, {**env_kwargs, **c.env_kwargs}, suite.seeds(i, episodes)) for i, c in enumerate(suite.cells)]
     _check_policy(suite.env_id, cells[0][1], spec)
@@ -100,6 +118,7 @@ def evaluate(suite_name: str, spec: dict, experiment: str, seed: int = 0, env_kw
         "suite": suite.name, "env_id": suite.env_id, "experiment": experiment, "seed": int(seed),
         "agent": {k: v for k, v in spec.items()}, "config_hash": config_hash(suite, env_kwargs, spec),
         "env_kwargs": env_kwargs, "cell_env_kwargs": {name: kwargs for name, kwargs, _ in cells},
+        "extra_wrappers": extra,
         "episodes_per_cell": len(cells[0][2]),
         "created": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         "cells": {name: {**cell_metrics(recs), "raw": recs} for name, recs in records.items()},
@@ -124,6 +143,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--averaged", action="store_true",
                    help="an A3C checkpoint's weight average (weight_averaging) instead of its weights; "
                         "the default experiment name gets '_averaged'")
+    p.add_argument("--wrapper", action="append", default=[], metavar="NAME[:KEY=VALUE,...]",
+                   help="add a wrapper on top of the agent's own (repeatable, outermost last): an option of the "
+                        "wrappers config group (slam, cp, iou, risk) or a dotted class, with keyword options, "
+                        "e.g. --wrapper slam:pose_source=odometry,num_particles=50; recorded in the result file "
+                        "(extra_wrappers); the default experiment name gets '+slam...'")
     p.add_argument("--out-dir", default="results")
     return p
 
@@ -155,11 +179,16 @@ def main(argv: list[str] | None = None) -> int:
             from navzoo.agents.a3c.agent import AVERAGED_SUFFIX
 
             spec, name = {**spec, "averaged": True}, name + AVERAGED_SUFFIX
-        experiment = args.experiment or name
+        extra = parse_wrapper_args(args.wrapper)
+        experiment = args.experiment or name + wrapper_label(args.wrapper)
         seed = seed if args.seed is None else args.seed
-        get_suite(args.suite)
+        suite = get_suite(args.suite)
+        if any(str(w["_target_"]).endswith("SlamPose") for w in extra) and not any(
+                {**env_kwargs, **c.env_kwargs}.get("num_poles") for c in suite.cells):
+            print(f"navzoo evaluate: note: suite {suite.name} has no poles, so the SLAM filter sees no landmarks "
+                  "(its pose is dead reckoning); the nav_slam suites have them", file=sys.stderr)
         result, path = evaluate(args.suite, spec, experiment, seed, env_kwargs, args.episodes, args.workers,
-                                args.out_dir)
+                                args.out_dir, extra_wrappers=extra)
     except (CheckpointError, ValueError) as exc:
         raise SystemExit(f"navzoo evaluate: {exc}") from None
     rows = [f"{cell}: success {m['success_rate']:.2f} collision {m['collision_rate']:.2f} "

@@ -106,6 +106,9 @@ class CallbacksSchema:
     final_eval_episodes: int = MISSING
     progress_bar: bool = MISSING
     log_window: int = MISSING
+    # further SB3 callbacks of the SB3 trainer, each {_target_: dotted.class, ...its keywords}
+    # (``wrappers/slam.yaml`` adds ``navzoo.callbacks.SlamMetricsCallback``)
+    extra: list[dict[str, Any]] = field(default_factory=list)
 
 
 @dataclass

@@ -15,6 +15,12 @@ policy needs to read its observation), so a cell pins every world key a training
 randomise: the nav cells fix ``obstacle_speed_jitter`` to 0 and ``obstacle_motion`` to
 ``linear``, so that an agent trained on jittered speeds meets the same test worlds as DWA.
 
+``nav_slam``: the same 8 cells with ``NAV_SLAM_POLES`` = 12 static poles (radius 0.05 m; ours: the
+paper-002 landmarks for ``navzoo.wrappers.SlamPose``), 100 episodes each; the seeds are those
+of ``nav_paper`` (the same blocks from 1,000,000, so also disjoint from training), though the
+poles change the worlds those seeds draw. Evaluate an agent on it with and without the SLAM
+pose (``navzoo evaluate --run R --suite nav_slam --wrapper slam``); ``nav_slam_small`` has 10.
+
 ``quad_levels``: QuadDepthAvoid-v1 at each curriculum level 1-4 (cells ``level_<k>``),
 100 episodes each, with the env's movers at level 4 (``movers=True`` pinned, so a policy
 trained without them still meets them); ``quad_levels_small`` has 10.
@@ -31,7 +37,7 @@ import numpy as np
 
 from navzoo.core.seeding import SUITE_CELL_SEEDS, SUITE_SEED_BASE
 
-__all__ = ["Cell", "Suite", "SUITES", "get_suite", "EVAL_SEED_BASE", "NAV_TEST_WORLD"]
+__all__ = ["Cell", "Suite", "SUITES", "get_suite", "EVAL_SEED_BASE", "NAV_TEST_WORLD", "NAV_SLAM_POLES"]
 
 EVAL_SEED_BASE = SUITE_SEED_BASE  # the first reset seed of the test suites
 
@@ -66,11 +72,16 @@ class Suite:
 NAV_TEST_WORLD = {"obstacle_speed_jitter": 0.0, "obstacle_motion": "linear"}
 
 
-def _nav_cells() -> tuple:
+#: poles of the ``nav_slam`` cells (the SLAM landmarks), pinned with their radius
+NAV_SLAM_POLES = {"num_poles": 12, "pole_radius": 0.05}
+
+
+def _nav_cells(extra: dict | None = None) -> tuple:
     cells = []
     for speed, label in ((0.3, "low"), (1.5, "high")):
         for n in (4, 6, 8, 14):
-            cells.append(Cell(f"{label}_n{n}", {"num_obstacles": n, "obstacle_speed": speed, **NAV_TEST_WORLD}))
+            cells.append(Cell(f"{label}_n{n}", {"num_obstacles": n, "obstacle_speed": speed, **NAV_TEST_WORLD,
+                                                **(extra or {})}))
     return tuple(cells)
 
 
@@ -81,6 +92,8 @@ def _quad_cells(movers: bool = True) -> tuple:
 SUITES = {
     "nav_paper": Suite("nav_paper", "DynamicObstacleNav-v0", _nav_cells(), episodes=100),
     "nav_paper_small": Suite("nav_paper_small", "DynamicObstacleNav-v0", _nav_cells(), episodes=10),
+    "nav_slam": Suite("nav_slam", "DynamicObstacleNav-v0", _nav_cells(NAV_SLAM_POLES), episodes=100),
+    "nav_slam_small": Suite("nav_slam_small", "DynamicObstacleNav-v0", _nav_cells(NAV_SLAM_POLES), episodes=10),
     "quad_levels": Suite("quad_levels", "QuadDepthAvoid-v1", _quad_cells(), episodes=100),
     "quad_levels_small": Suite("quad_levels_small", "QuadDepthAvoid-v1", _quad_cells(), episodes=10),
     "quad_levels_static": Suite("quad_levels_static", "QuadDepthAvoid-v1", _quad_cells(movers=False), episodes=100),

@@ -6,8 +6,8 @@ defaults:
   - _self_  # before the groups: they and the experiment preset override the values below
   - env: nav2d
   - agent: td3
-  - wrappers: none
   - callbacks: default
+  - wrappers: none  # after callbacks: a wrappers option may add its metric callbacks (wrappers=slam)
   - experiment: nav_risk/td3
   - override hydra/launcher: navzoo_joblib  # -m sweeps run in parallel local processes
 

@@ -5,12 +5,14 @@ SB3's losses and ``time/fps``, ``rollout/success_rate``, ``rollout/collision_rat
 ``rollout/timeout_rate``, ``charts/SPS``, ``eval/*``), ``checkpoints/`` (model, replay
 buffer, VecNormalize stats), ``final_model.zip``, ``eval.json``. A ``curriculum`` in the
 run config trains in stages, each on its own env keywords, with one model and replay
-buffer. Rerunning the same command resumes from the newest checkpoint set that loads
-(walking back past a damaged one, saying which it skipped and why; ``resume=false`` starts
-over); a finished run is left as it is. SIGINT (Ctrl-C) and SIGTERM stop training at the next
-step, write a checkpoint set and exit with 128 + the signal number; the resumed run goes on
-with the step count, the curriculum stage, the replay buffer, the VecNormalize statistics and
-the global RNG states of that checkpoint (the training worlds restart their seeded sequence).
+buffer. ``callbacks.extra`` adds SB3 callbacks built from ``_target_`` specs (``wrappers=slam``:
+the SLAM metrics, ``slam/*`` in TensorBoard). Rerunning the same command resumes from the
+newest checkpoint set that loads (walking back past a damaged one, saying which it skipped
+and why; ``resume=false`` starts over); a finished run is left as it is. SIGINT (Ctrl-C)
+and SIGTERM stop training at the next step, write a checkpoint set and exit with 128 + the
+signal number; the resumed run goes on with the step count, the curriculum stage, the replay
+buffer, the VecNormalize statistics and the global RNG states of that checkpoint (the training
+worlds restart their seeded sequence).
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ from navzoo.core.seeding import CURRICULUM_SEED_STRIDE
 from navzoo.core.signals import StopRequest, stop_on_signals
 from navzoo.zoo.runs import final_evaluation, finished_result, run_dir_for, save_run_config
 
-__all__ = ["run_sb3_training", "curriculum_stages"]
+__all__ = ["run_sb3_training", "curriculum_stages", "extra_callbacks"]
 
 
 def _make_env(cfg: DictConfig, n_envs: int, seed: int, evaluation: bool = False, stage_kwargs: dict | None = None):
@@ -142,6 +144,21 @@ def _milestone_callback(cfg: DictConfig, run_dir: Path) -> MilestoneEvalCallback
                                  log_path=run_dir / "evaluations.json")
 
 
+def extra_callbacks(cfg: DictConfig) -> list:
+    """The SB3 callbacks of ``callbacks.extra`` (``{_target_: dotted.class, ...keywords}`` each), built."""
+    from hydra.utils import instantiate
+
+    built = []
+    extra = cfg.callbacks.get("extra")
+    for spec in OmegaConf.to_container(extra, resolve=True) if extra is not None else []:
+        target = spec.get("_target_") if isinstance(spec, dict) else None
+        if not isinstance(target, str) or "." not in target:
+            raise ValueError(f"callbacks.extra entry {spec!r} needs a dotted _target_ such as "
+                             "navzoo.callbacks.SlamMetricsCallback")
+        built.append(instantiate(spec))
+    return built
+
+
 def run_sb3_training(cfg: DictConfig) -> dict:
     """Train (or resume) an SB3 run; returns the final evaluation."""
     run_dir = run_dir_for(cfg)
@@ -180,6 +197,7 @@ def run_sb3_training(cfg: DictConfig) -> dict:
     ]
     if cfg.agent.get("total_episodes") or cfg.agent.get("evaluation"):
         callbacks.append(_milestone_callback(cfg, run_dir))
+    callbacks += extra_callbacks(cfg)
     request = StopRequest()
     callbacks = CallbackList([StopOnSignal(request), *callbacks])
     t0 = time.perf_counter()

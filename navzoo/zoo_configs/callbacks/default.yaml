@@ -10,3 +10,6 @@ keep_checkpoints: 2
 final_eval_episodes: 50
 progress_bar: true
 log_window: 100           # episodes in the windowed success / collision rates
+# further SB3 callbacks, each {_target_: dotted.class, ...keywords} (SB3 trainer only); wrappers=slam adds
+# navzoo.callbacks.SlamMetricsCallback (slam/pose_rmse, slam/heading_rmse, slam/ospa in TensorBoard)
+extra: []
