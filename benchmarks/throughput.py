@@ -15,7 +15,10 @@ command) and ``<out-dir>/<section>.md`` (its table); ``navzoo leaderboard`` conc
   EKF's IMU samples/s, the gravity CNN's ms/image and weights, DGSphere's ms per LiDAR sweep;
 * ``training`` (``sections/training.py``): navzoo TD3 (the ``nav_risk/td3`` preset) on
   DynamicObstacleNav-v0 beside stable-baselines3's own TD3 on ``Pendulum-v1`` with the same
-  hyper-parameters and budget, n_envs 1 and 8, each in a child process; GRU-A3C with 1 and 2 workers.
+  hyper-parameters and budget, n_envs 1 and 8, each in a child process; GRU-A3C with 1 and 2 workers;
+* ``slam`` (``sections/slam.py``): PHD-SLAM ms per scan (~20 measurements) at 10 / 50 / 100 particles,
+  RB-PHD-SLAM (ekf + none) and SRCKF-PHD-SLAM (srckf + predictive), beside Stone Soup's GM-PHD update of
+  one map with known pose (``PHDUpdater`` with its extended or cubature Kalman updater) in this process.
 
 Peers and how they are run: highway-env is navzoo's ``[bench]`` extra (``pip install -c
 constraints.txt -e ".[bench]"``, which ``make bench`` does). gym-pybullet-drones is not on PyPI;
@@ -33,7 +36,7 @@ and the design target (PASS/FAIL; ``--check`` exits 1 when one fails) follow. Fi
 the machine and on other load on it: the load average at the start is part of every report, and
 ratios within one run are the figures to compare across machines.
 
-    python benchmarks/throughput.py                        # everything, about 15 minutes on 2 cores
+    python benchmarks/throughput.py                        # everything, about 18 minutes on 2 cores
     python benchmarks/throughput.py --only env,training    # some sections
     python benchmarks/throughput.py --quick --out-dir /tmp/bench   # tiny smoke run (figures meaningless)
     python benchmarks/throughput.py --no-peer --no-install --check  # no peers, exit 1 on a missed target
@@ -69,7 +72,7 @@ from tqdm import tqdm  # noqa: E402
 from navzoo.core.atomic import atomic_write_text  # noqa: E402
 
 DEFAULT_OUT_DIR = BENCH_DIR.parent / "results" / "performance"
-LIST_KEYS = {"sizes", "train_envs", "a3c_workers"}  # comma-separated positive integers
+LIST_KEYS = {"sizes", "train_envs", "a3c_workers", "slam_particles"}  # comma-separated positive integers
 
 
 def positive_int(text: str) -> int:

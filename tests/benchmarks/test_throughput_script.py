@@ -9,7 +9,7 @@ import pytest
 
 from ..zoo_helpers import load_script
 
-SECTIONS = ("env", "estimators", "training")
+SECTIONS = ("env", "estimators", "training", "slam")
 # each headline figure and the key of the row that must carry a peer (measured, or skipped with a reason)
 HEADLINES = {"env": ("nav_single", "nav_vector_8", "quad_single"), "training": ("td3_1",)}
 ROW_KEYS = {
@@ -18,6 +18,7 @@ ROW_KEYS = {
     "estimators": {"tracker", "risk_laser", "risk_oracle", "risk_bare", "risk_vector64_oracle", "ekf", "ekf_gyro_acc",
                    "ekf_integrator", "cnn_forward", "cnn_predict", "cnn_weights", "dgsphere"},
     "training": {"td3_1", "a3c_1"},
+    "slam": {f"{v}_{n}" for v in ("rb_phd_slam", "srckf_phd_slam") for n in (10, 50, 100)},
 }
 
 
@@ -36,44 +37,49 @@ def check_figure(entry: dict) -> None:
     assert entry["min"] <= entry["median"] <= entry["max"]
 
 
+def check_section_files(tmp_path, name: str, result: dict) -> dict:
+    """The checks every section's --quick output must pass; returns its rows by key."""
+    data = json.loads((tmp_path / f"{name}.json").read_text(encoding="utf-8"))
+    md = (tmp_path / f"{name}.md").read_text(encoding="utf-8")
+    assert data == json.loads(json.dumps(result))
+    assert data["section"] == name and data["timestamp"] and data["settings"]["quick"] is True
+    assert data["command"].startswith("python benchmarks/throughput.py ") and "--quick" in data["command"].split()
+    assert data["load_average_start"] is None or len(data["load_average_start"]) == 3
+    for key in ("system", "python", "cpu_count", "versions"):
+        assert key in data["machine"]
+    # no machine paths in what the real run commits
+    for text in (md, json.dumps(data)):
+        assert str(tmp_path) not in text and "/work/" not in text and "executable" not in text
+
+    rows = {r["key"]: r for r in data["rows"]}
+    assert set(rows) == ROW_KEYS[name]
+    for r in rows.values():
+        check_figure(r)
+        assert r["figure"] in md and r["figure"] in data["table"]
+        if r["target"] is not None:
+            assert isinstance(r["target"]["passed"], bool)
+            assert ("PASS" if r["target"]["passed"] else "FAIL") in md
+    for key in HEADLINES.get(name, ()):
+        peer = rows[key]["peer"]
+        assert peer is not None and peer["figure"] in md, key
+        if "skipped" in peer:  # a peer that cannot be had says why, and has no number
+            assert peer["skipped"] and peer["skipped"] in md and rows[key]["ratio"] is None
+        else:
+            check_figure(peer)
+            assert is_positive_float(rows[key]["ratio"])
+            assert rows[key]["ratio"] == pytest.approx(rows[key]["median"] / peer["median"])
+    assert md.startswith(f"## {data['title']}") and "| figure |" in md and "load average" in md
+    assert set(data["failed_targets"]) == {k for k, r in rows.items() if r["target"] and not r["target"]["passed"]}
+    return rows
+
+
 def test_quick_run_writes_every_section(tmp_path):
     bench = _script()
     argv = ["--quick", "--no-install", "--out-dir", str(tmp_path)]
     results = bench.main(argv)
     assert list(results) == list(SECTIONS)
-
     for name in SECTIONS:
-        data = json.loads((tmp_path / f"{name}.json").read_text(encoding="utf-8"))
-        md = (tmp_path / f"{name}.md").read_text(encoding="utf-8")
-        assert data == json.loads(json.dumps(results[name]))
-        assert data["section"] == name and data["timestamp"] and data["settings"]["quick"] is True
-        assert data["command"].startswith("python benchmarks/throughput.py --quick")
-        assert data["load_average_start"] is None or len(data["load_average_start"]) == 3
-        for key in ("system", "python", "cpu_count", "versions"):
-            assert key in data["machine"]
-        # no machine paths in what the real run commits
-        for text in (md, json.dumps(data)):
-            assert str(tmp_path) not in text and "/work/" not in text and "executable" not in text
-
-        rows = {r["key"]: r for r in data["rows"]}
-        assert set(rows) == ROW_KEYS[name]
-        for r in rows.values():
-            check_figure(r)
-            assert r["figure"] in md and r["figure"] in data["table"]
-            if r["target"] is not None:
-                assert isinstance(r["target"]["passed"], bool)
-                assert ("PASS" if r["target"]["passed"] else "FAIL") in md
-        for key in HEADLINES.get(name, ()):
-            peer = rows[key]["peer"]
-            assert peer is not None and peer["figure"] in md, key
-            if "skipped" in peer:  # a peer that cannot be had says why, and has no number
-                assert peer["skipped"] and peer["skipped"] in md and rows[key]["ratio"] is None
-            else:
-                check_figure(peer)
-                assert is_positive_float(rows[key]["ratio"])
-                assert rows[key]["ratio"] == pytest.approx(rows[key]["median"] / peer["median"])
-        assert md.startswith(f"## {data['title']}") and "| figure |" in md and "load average" in md
-        assert set(data["failed_targets"]) == {k for k, r in rows.items() if r["target"] and not r["target"]["passed"]}
+        check_section_files(tmp_path, name, results[name])
 
     env_rows = {r["key"]: r for r in results["env"]["rows"]}
     assert 0 < env_rows["quad_rss"]["median"] < 2000
@@ -99,3 +105,29 @@ def test_only_and_settings(tmp_path):
     r = c.row("t", "t", "ms/image", [2.0, 4.0], higher_is_better=False, target=("<=", 5.0),
               peer=c.peer_figure("p", [6.0]))
     assert r["ratio"] == 2.0 and r["target"]["passed"] is True
+
+
+def test_quick_slam_section(tmp_path):
+    """``--only slam --quick``: both variants at 10 / 50 / 100 particles, Stone Soup beside the 50-particle rows."""
+    bench = _script()
+    results = bench.main(["--only", "slam", "--quick", "--no-install", "--out-dir", str(tmp_path)])
+    assert list(results) == ["slam"] and not (tmp_path / "env.json").exists()
+    rows = check_section_files(tmp_path, "slam", results["slam"])
+    data = results["slam"]
+    assert 15 <= data["measurements_per_scan"]["mean"] <= 25  # about 20 measurements per scan
+    assert data["settings"]["slam_particles"] == [10, 50, 100] and data["scenario"]["clutter_rate"] == 15.0
+    for key, r in rows.items():
+        assert r["unit"] == "ms/scan" and r["higher_is_better"] is False
+        assert (r["target"] is not None) == (key == "srckf_phd_slam_50")
+        assert (r["peer"] is not None) == key.endswith("_50")
+    assert rows["srckf_phd_slam_50"]["target"]["op"] == "<=" and rows["srckf_phd_slam_50"]["target"]["value"] == 20.0
+    for key, updater in (("rb_phd_slam_50", "ExtendedKalmanUpdater"), ("srckf_phd_slam_50", "CubatureKalmanUpdater")):
+        r = rows[key]
+        assert "Stone Soup" in r["peer"]["figure"] and updater in r["peer"]["figure"]
+        if "skipped" in r["peer"]:  # Stone Soup is a dev dependency; without it the table says why
+            assert r["ratio"] is None
+        else:
+            check_figure(r["peer"])
+            assert r["ratio"] == pytest.approx(r["peer"]["median"] / r["median"])  # > 1: navzoo faster
+        comps = data["map_components_at_50_particles"][key.removesuffix("_50")]
+        assert 0 < comps["in_view_components_per_map"] <= comps["components_per_map"]
