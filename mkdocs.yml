@@ -80,6 +80,7 @@ nav:
       - Risk-aware navigation (nav_risk): papers/nav_risk.md
       - Quadrotor GRU-A3C (quad_gru_a3c): papers/quad_gru_a3c.md
       - Attitude from images and LiDAR (attitude): papers/attitude.md
+      - SRCKF-PHD-SLAM vs RB-PHD-SLAM (phd_slam): papers/phd_slam.md
       - Roadmap (SLAM, exploration): papers/roadmap.md
   - Leaderboard: leaderboard.md
   - Performance: performance.md

@@ -17,7 +17,8 @@ Generated content is pulled in at build time, so the site never holds a stale co
       a file of the repository, headings moved to ``level``; its relative links and images
       are re-targeted to where the page lives (or written as code when the target is not
       part of the site). A missing file gives a note while ``results/`` does not exist yet,
-      and a warning (a ``--strict`` failure) once it does.
+      and a warning (a ``--strict`` failure) once it does, unless the marker says ``pending=yes``
+      (a table whose long run has not been committed yet: the note, and no warning).
   ``<!-- tables: results/tables -->``
       every ``*.md`` in that folder, each under a heading of its name.
   ``<!-- plots: nav_* quad_* -->``
@@ -55,7 +56,7 @@ SPEC_PAGES = {
     "nav_risk": "papers/nav_risk.md",
     "quad_gru_a3c": "papers/quad_gru_a3c.md",
     "attitude": "papers/attitude.md",
-    "phd_slam": "papers/roadmap.md",
+    "phd_slam": "papers/phd_slam.md",
     "exploration": "papers/roadmap.md",
 }
 
@@ -228,8 +229,8 @@ def _retarget(markdown: str, source: Path, page_uri: str, docs_dir: Path, where:
     return "\n".join(lines)
 
 
-def _missing(path: str, where: str, what: str) -> str:
-    if RESULTS.is_dir():
+def _missing(path: str, where: str, what: str, pending: bool = False) -> str:
+    if RESULTS.is_dir() and not pending:
         log.warning("%s: %s %s does not exist", where, what, path)
     else:
         log.info("%s: %s %s does not exist yet", where, what, path)
@@ -242,7 +243,7 @@ def _include(words, options, page_uri, docs_dir, where) -> str:
     for rel in words:
         path = _repo_path(rel)
         if not path.is_file():
-            out.append(_missing(rel, where, "included file"))
+            out.append(_missing(rel, where, "included file", pending=options.get("pending") == "yes"))
             continue
         text = path.read_text(encoding="utf-8")
         if "level" in options:

@@ -17,10 +17,13 @@ __all__ = ["main", "COMMANDS", "research_searchpath"]
 # command -> (module with main(), one line of help)
 COMMANDS = {
     "train": ("navzoo.zoo.train", "train an agent (hydra overrides: experiment=quad/gru_a3c_cl seed=0; -m sweeps)"),
-    "evaluate": ("navzoo.zoo.evaluate", "score a run folder, a checkpoint or a classical policy on a fixed-seed suite"),
+    "evaluate": ("navzoo.zoo.evaluate", "score a run folder, a checkpoint or a classical policy on a fixed-seed suite "
+                                        "(--wrapper slam[:KEY=VALUE,...] adds wrappers)"),
     "leaderboard": ("navzoo.zoo.leaderboard", "rebuild results/LEADERBOARD.md, results/tables/*.md and the plots"),
     "demo": ("navzoo.zoo.demo", "train TD3 for a few minutes, evaluate it, print its leaderboard row"),
     "dataset": ("navzoo.zoo.dataset", "write a GravityFromImage-v0 frame dataset to disk"),
+    "slam-benchmark": ("navzoo.zoo.slam_benchmark",
+                       "run the SLAM Monte-Carlo benchmark of paper 002 (resumable; --quick for a smoke test)"),
 }
 _HYDRA_APPS = {"train"}
 EXPERIMENTS = Path("experiments")  # a checkout's lab notebook, relative to where navzoo runs

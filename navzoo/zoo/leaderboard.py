@@ -6,7 +6,9 @@ Writes, from ``results/<suite>/*.json``, ``results/attitude_*.json`` and
 * ``results/LEADERBOARD.md``: every suite (success per cell over training seeds, IQM with
   rliable's stratified-bootstrap 95 % intervals, failure rates, a plot each in
   ``results/plots/``) for the canonical rows (``<paper>/<row>``) and the classical baselines;
-* ``results/tables/nav_risk.md``, ``quad.md``, ``attitude.md``: one table file per paper;
+* ``results/tables/nav_risk.md``, ``quad.md``, ``attitude.md``, ``slam.md``: one table file per paper
+  (``slam.md`` and ``results/figures/slam_*.png`` from ``results/slam/runs/*.npz``, the job files
+  of ``navzoo slam-benchmark``, when there are any; ``LEADERBOARD.md`` gets its headline line);
 * ``results/performance.md``: the throughput tables of ``benchmarks/``;
 * with ``--readme README.md``: the headline table blocks of the README, between
   ``<!-- navzoo:table NAME -->`` and ``<!-- /navzoo:table -->``.
@@ -39,7 +41,7 @@ from pathlib import Path
 
 from navzoo.core.atomic import atomic_write_text
 from navzoo.zoo.results import AVERAGED_SUFFIX, RESULTS_DIR, OnError, SkippedFiles, warn
-from navzoo.zoo.tables import attitude, quad
+from navzoo.zoo.tables import attitude, quad, slam
 from navzoo.zoo.tables.output import write_table
 from navzoo.zoo.tables.suites import aggregate, load_results, plot_suite, row_notes, suite_section
 
@@ -108,7 +110,7 @@ def _performance(results_dir: Path) -> Path | None:
     return write_table(out, "\n".join(parts))
 
 
-HEADLINES = ("nav_risk", "quad", "attitude")
+HEADLINES = ("nav_risk", "quad", "attitude", "slam")
 
 
 def _once(warn_with=warn):
@@ -157,8 +159,8 @@ def _write_leaderboard(results_dir: Path, reps: int, workers: int, on_error: OnE
     rows = {suite: {n: runs for n, runs in sorted(suites[suite].items()) if not is_research_variant(n)}
             for suite in sorted(suites)}
     plotted = [suite for suite, experiments in rows.items() if experiments]
-    # steps: reading (done), one per row's intervals, one per plot, the quad and attitude tables, the rest
-    bar.total = 1 + sum(map(len, rows.values())) + len(plotted) + 3
+    # steps: reading (done), one per row's intervals, one per plot, the quad, attitude and slam tables, the rest
+    bar.total = 1 + sum(map(len, rows.values())) + len(plotted) + 4
     bar.update()
     aggregates = _aggregate_rows(rows, reps, bar, workers)
     bar.set_description("leaderboard: plots and suite tables")
@@ -185,8 +187,19 @@ def _write_leaderboard(results_dir: Path, reps: int, workers: int, on_error: OnE
             written.append(path)
             headlines["attitude"] = attitude.headline(results_dir, on_error=on_error)
     bar.update()
+    bar.set_description("leaderboard: slam table")
+    table_notes: dict[str, str] = {}
+    if (results_dir / "slam" / "runs").is_dir():
+        data = slam.load(results_dir / "slam" / "runs", on_error=on_error)
+        if data.jobs or data.off_plan:  # a folder of files outside the plan shows as "0 of 440 present"
+            written.append(slam.write(results_dir, data=data))
+            headlines["slam"] = slam.headline(data=data)
+            table_notes["slam"] = slam.headline_line(data)
+    bar.update()
     bar.set_description("leaderboard: LEADERBOARD.md, performance.md")
-    lines += ["## Paper tables", ""] + [f"- [{p.stem}](tables/{p.name})" for p in written if p.parent.name == "tables"]
+    lines += ["## Paper tables", ""] + [f"- [{p.stem}](tables/{p.name})" + (f": {table_notes[p.stem]}" if p.stem in
+                                                                             table_notes else "")
+                                        for p in written if p.parent.name == "tables"]
     written.append(write_table(results_dir / "LEADERBOARD.md", "\n".join([*lines, ""])))
     perf = _performance(results_dir)
     if perf:
