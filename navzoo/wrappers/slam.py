@@ -66,8 +66,6 @@ it equals ``num_envs`` single wrappers made with ``seed + i`` and reset with ``s
     env = SlamPose(gym.make("DynamicObstacleNav-v0", num_poles=12), pose_source="slam", seed=0)
     venv = SlamPoseVector(gym.make_vec("DynamicObstacleNav-v0", num_envs=8, num_poles=12), seed=0)
 
-A filter step costs about 7 ms at 20 particles here (the estimator's cost; the wrapper's own
-work is small), so the wrapped env runs at ~100 steps/s per world.
 """
 
 from __future__ import annotations
@@ -230,7 +228,7 @@ class _SlamWorlds:
     """Per-world filters and state of B worlds of one engine (both wrappers use it)."""
 
     def _configure(self, engine, observation_space, pose_source, detections, num_particles, transform,
-                   pose_spread, sigma_v, sigma_w, sensor, seed, num_worlds):
+                   pose_spread, sigma_v, sigma_w, sensor, seed, num_worlds, weighting="scan"):
         if pose_source not in POSE_SOURCES:
             raise ValueError(f"pose_source={pose_source!r} is not one of {list(POSE_SOURCES)}")
         if detections not in DETECTIONS:
@@ -243,12 +241,13 @@ class _SlamWorlds:
         self.engine, self.cfg = engine, cfg
         self.pose_source, self.detections = pose_source, detections
         self.num_particles, self.transform, self.pose_spread = int(num_particles), transform, pose_spread
+        self.weighting = weighting
         self.sigma_v, self.sigma_w = _check_sigma(sigma_v, "sigma_v"), _check_sigma(sigma_w, "sigma_w")
         self.sensor = sensor if sensor is not None else default_sensor(cfg)
         self.odometry = OdometryModel(self.sigma_v, self.sigma_w)
         self.seed = _check_seed(seed)
         # build one filter now so bad transform / pose_spread values raise at construction
-        PHDSLAM(self.num_particles, self.sensor, self.odometry, transform, pose_spread, seed=0)
+        PHDSLAM(self.num_particles, self.sensor, self.odometry, transform, pose_spread, seed=0, weighting=weighting)
         self._check_space(observation_space, cfg)
         layout = observation_layout(cfg)
         self._goal_slice = slice(layout["goal_distance"].start, layout["heading"].stop)
@@ -292,6 +291,7 @@ class _SlamWorlds:
                 self._rngs[i] = np.random.default_rng(s if base is None else [base, s])
             rng = self._rngs[i]
             f = PHDSLAM(self.num_particles, self.sensor, self.odometry, self.transform, self.pose_spread,
+                        weighting=self.weighting,
                         seed=int(rng.integers(2**63)))
             f.reset(true[i])
             self.filters[i] = f
@@ -367,8 +367,11 @@ class SlamPose(_SlamWorlds, gym.Wrapper, gym.utils.RecordConstructorArgs):
     Args: ``pose_source``: ``"slam"``, ``"odometry"`` or ``"true"``; ``detections``: ``"oracle"``
     or ``"laser"``; ``num_particles``, ``transform`` (``"srckf"`` / ``"ekf"``) and ``pose_spread``
     (``"predictive"`` / ``"none"``) go to ``PHDSLAM`` (SRCKF-PHD-SLAM = srckf + predictive,
-    RB-PHD-SLAM = ekf + none); ``sigma_v`` (m/s), ``sigma_w`` (rad/s): odometry noise, also the
-    filter's odometry model (0 allowed; defaults ours); ``sensor``: a ``RangeBearingSensor``
+    RB-PHD-SLAM = ekf + none), and ``weighting`` (default ``"scan"``, the whole scan's PHD
+    likelihood; ``"single_feature"`` is Mullane's, which carries one landmark's information
+    per scan: see the weighting block of ``navzoo slam-benchmark``); ``sigma_v`` (m/s),
+    ``sigma_w`` (rad/s): odometry noise, also the filter's odometry model (0 allowed; defaults
+    ours); ``sensor``: a ``RangeBearingSensor``
     (default ``default_sensor(env.unwrapped.config)``); ``seed``: the wrapper's generator. Bad
     values raise ``ValueError`` naming them. ``filter`` is the episode's ``PHDSLAM``;
     ``last_scans[0]`` the scan it was given last.
@@ -376,17 +379,18 @@ class SlamPose(_SlamWorlds, gym.Wrapper, gym.utils.RecordConstructorArgs):
 
     def __init__(self, env, *, pose_source: str = "slam", detections: str = "oracle", num_particles: int = 20,
                  transform: str = "srckf", pose_spread: str = "predictive", sigma_v: float = 0.05,
-                 sigma_w: float = 0.1, sensor: RangeBearingSensor | None = None, seed: int | None = None):
+                 sigma_w: float = 0.1, sensor: RangeBearingSensor | None = None, seed: int | None = None,
+                 weighting: str = "scan"):
         gym.utils.RecordConstructorArgs.__init__(self, pose_source=pose_source, detections=detections,
                                                  num_particles=num_particles, transform=transform,
                                                  pose_spread=pose_spread, sigma_v=sigma_v, sigma_w=sigma_w,
-                                                 sensor=sensor, seed=seed)
+                                                 sensor=sensor, seed=seed, weighting=weighting)
         gym.Wrapper.__init__(self, env)
         engine = engine_of(env)
         if engine.num_worlds != 1:
             raise ValueError(f"SlamPose wraps a single env; use SlamPoseVector for {env}")
         self._configure(engine, env.observation_space, pose_source, detections, num_particles, transform,
-                        pose_spread, sigma_v, sigma_w, sensor, seed, 1)
+                        pose_spread, sigma_v, sigma_w, sensor, seed, 1, weighting)
 
     @property
     def filter(self) -> PHDSLAM | None:
@@ -427,14 +431,15 @@ class SlamPoseVector(_SlamWorlds, VectorWrapper):
 
     def __init__(self, env, *, pose_source: str = "slam", detections: str = "oracle", num_particles: int = 20,
                  transform: str = "srckf", pose_spread: str = "predictive", sigma_v: float = 0.05,
-                 sigma_w: float = 0.1, sensor: RangeBearingSensor | None = None, seed: int | None = None):
+                 sigma_w: float = 0.1, sensor: RangeBearingSensor | None = None, seed: int | None = None,
+                 weighting: str = "scan"):
         VectorWrapper.__init__(self, env)
         if env.metadata.get("autoreset_mode") != AutoresetMode.NEXT_STEP:
             raise ValueError(f"SlamPoseVector needs the env's NextStep autoreset mode, got "
                              f"{env.metadata.get('autoreset_mode')!r}")
         engine = engine_of(env)
         self._configure(engine, env.single_observation_space, pose_source, detections, num_particles, transform,
-                        pose_spread, sigma_v, sigma_w, sensor, seed, engine.num_worlds)
+                        pose_spread, sigma_v, sigma_w, sensor, seed, engine.num_worlds, weighting)
 
     def _with_infos(self, infos):
         out = dict(infos)

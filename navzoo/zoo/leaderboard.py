@@ -8,7 +8,8 @@ Writes, from ``results/<suite>/*.json``, ``results/attitude_*.json`` and
   ``results/plots/``) for the canonical rows (``<paper>/<row>``) and the classical baselines;
 * ``results/tables/nav_risk.md``, ``quad.md``, ``attitude.md``, ``slam.md``: one table file per paper
   (``slam.md`` and ``results/figures/slam_*.png`` from ``results/slam/runs/*.npz``, the job files
-  of ``navzoo slam-benchmark``, when there are any; ``LEADERBOARD.md`` gets its headline line);
+  of ``navzoo slam-benchmark``, when there are any; ``LEADERBOARD.md`` gets its headline line;
+  ``nav_slam.md`` from the three ``nav_slam`` result files of ``tables.nav_slam``, when all exist);
 * ``results/performance.md``: the throughput tables of ``benchmarks/``;
 * with ``--readme README.md``: the headline table blocks of the README, between
   ``<!-- navzoo:table NAME -->`` and ``<!-- /navzoo:table -->``.
@@ -41,7 +42,7 @@ from pathlib import Path
 
 from navzoo.core.atomic import atomic_write_text
 from navzoo.zoo.results import AVERAGED_SUFFIX, RESULTS_DIR, OnError, SkippedFiles, warn
-from navzoo.zoo.tables import attitude, quad, slam
+from navzoo.zoo.tables import attitude, nav_slam, quad, slam
 from navzoo.zoo.tables.output import write_table
 from navzoo.zoo.tables.suites import aggregate, load_results, plot_suite, row_notes, suite_section
 
@@ -195,6 +196,10 @@ def _write_leaderboard(results_dir: Path, reps: int, workers: int, on_error: OnE
             written.append(slam.write(results_dir, data=data))
             headlines["slam"] = slam.headline(data=data)
             table_notes["slam"] = slam.headline_line(data)
+    nav_runs = nav_slam.load(results_dir, on_error=on_error)
+    if nav_runs is not None:
+        written.append(nav_slam.write(results_dir, nav_runs))
+        table_notes["nav_slam"] = nav_slam.headline_line(nav_runs)
     bar.update()
     bar.set_description("leaderboard: LEADERBOARD.md, performance.md")
     lines += ["## Paper tables", ""] + [f"- [{p.stem}](tables/{p.name})" + (f": {table_notes[p.stem]}" if p.stem in

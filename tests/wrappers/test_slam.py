@@ -224,10 +224,19 @@ def test_laser_blobs_find_a_pole_and_ignore_walls():
     ({"sigma_w": float("nan")}, "sigma_w=nan"),
     ({"sensor": "lidar"}, "lidar"),
     ({"seed": -1}, "seed=-1"),
+    ({"weighting": "empty"}, "weighting='empty'"),
 ])
 def test_bad_arguments_raise_naming_the_value(kwargs, named):
     with pytest.raises(ValueError, match=named.replace(".", r"\.")):
         SlamPose(_make(), **kwargs)
+
+
+@pytest.mark.parametrize("weighting", ["scan", "single_feature"])
+def test_weighting_reaches_the_filter(weighting):
+    env = SlamPose(_make(), weighting=weighting, seed=0)
+    env.reset(seed=1)
+    assert env.filter.weighting == weighting
+    assert SlamPose(_make()).weighting == "scan"  # the default
 
 
 def test_bad_envs_raise():

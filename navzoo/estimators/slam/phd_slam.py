@@ -30,30 +30,44 @@ The two knobs (the benchmark's 2 x 2 ablation separates them):
 
 RB-PHD-SLAM = ``ekf`` + ``none``; SRCKF-PHD-SLAM = ``srckf`` + ``predictive``.
 
-Particle weight (Mullane's single-feature strategy, the seed's eqs 15 and 25-27). With
-``m̄`` the heaviest in-view component of the particle's predicted map (the one most
-likely to be a landmark, hence the best-conditioned ratio)::
+Particle weight, ``weighting="single_feature"`` (the default; Mullane's single-feature
+strategy, the seed's eqs 15 and 25-27). With ``m̄`` the heaviest in-view component of the
+particle's predicted map (the one most likely to be a landmark, hence the best-conditioned
+ratio)::
 
-    g(Z | X) ~ [(1 - P_D) kappa^|Z| + P_D sum_z kappa^(|Z|-1) q(z)]
+    g(Z | X) ~ [(1 - P_D) kappa^|Z| + P_D sum_z kappa^(|Z|-1) g(z | m̄, X)]
                x v_k|k-1(m̄) / v_k(m̄) x exp(m_k - m_k|k-1 - lambda)
 
-``q(z) = N(z; z_hat, S_zz S_zz^T)`` of that component: the Gaussian-weighted integral of
-the measurement likelihood over the component (and, with ``"predictive"``, the pose), which
-is what the cubature of eqs 20-24 computes. ``v_k|k-1`` is the predicted PHD (with births),
-``v_k`` the updated one before pruning, both evaluated as mixtures at ``m̄``'s mean;
-``m`` their masses. We drop the factors all particles share, ``kappa^(|Z|-1)`` (1 for an
-empty scan) and ``exp(-lambda)``, which also keeps the weight defined for ``kappa = 0``.
-When no component is in view, the empty-set strategy ``g ~ kappa^|Z| exp(m_k - m_k|k-1 -
-lambda)``, on the same scale (times ``kappa`` when ``|Z| >= 1``).
+``g(z | m̄, X) = N(z; h(m̄, X), R)`` is the likelihood of ``z`` given a landmark exactly at
+``m̄`` (with ``"predictive"``, integrated over the particle's pose spread by the same
+transform, eqs 20-24: ``_point_likelihood``). This is Mullane's identity ``g(Z | X) = f(Z |
+M, X) f(M | Z_1:k-1, X) / f(M | Z_1:k, X)`` at ``M = {m̄}``, exact for any ``m̄``: for one
+Gaussian component the PHD ratio times the point likelihood is the predictive ``q(z) = N(z;
+z_hat, S_zz S_zz^T)``. (``q(z)`` in place of ``g(z | m̄, X)`` beside the ratio would give
+``q^2 / g``, which rewards particles whose residual is large against the sharp ``R``.) ``v_k|k-1``
+is the predicted PHD (with births), ``v_k`` the updated one before pruning, both evaluated
+as mixtures at ``m̄``'s mean; ``m`` their masses. We drop the factors all particles share,
+``kappa^(|Z|-1)`` (1 for an empty scan) and ``exp(-lambda)``, which also keeps the weight
+defined for ``kappa = 0``. When no component is in view, the empty-set strategy ``g ~
+kappa^|Z| exp(m_k - m_k|k-1 - lambda)``, on the same scale (times ``kappa`` when ``|Z| >=
+1``).
 
 Our reading of the garbled OCR (eqs 25-27). Eq 25 reads ``A = (1 - P_D) c(z)^|Z| + P_D
 w^(i,j) sum_z c(z)^(|Z|-1) N(z; z_hat, P_zz)``; we read the ``w^(i,j)`` as the OCR
 pulling in the component index (the single-feature likelihood is that of *one* feature
 present with certainty, Mullane's eq, so a weight factor does not belong there; with it
-the particle weight would favour particles by their map's mass twice). Eq 26 reads ``B =
-exp(m_k|k-1 - m_k + lambda) ...`` with the rest lost; we take Mullane's ``Gamma =
-exp(m_k|k-1 - m_k + lambda) v_k(m̄) / v_k|k-1(m̄)`` (the seed's eq 15 spells the same),
-and eq 27 as ``eta_k = A / B eta_k-1``.
+the particle weight would favour particles by their map's mass twice), and the Gaussian as
+the measurement likelihood at the feature (above). Eq 26 reads ``B = exp(m_k|k-1 - m_k +
+lambda) ...`` with the rest lost; we take Mullane's ``Gamma = exp(m_k|k-1 - m_k + lambda)
+v_k(m̄) / v_k|k-1(m̄)`` (the seed's eq 15 spells the same), and eq 27 as ``eta_k = A / B
+eta_k-1``.
+
+The single-feature weight carries the information of one landmark per scan. Our option
+``weighting="scan"`` (not the seed's) uses the whole scan: the PHD predictive likelihood
+``sum_z log(kappa + nu + sum_j P_D,j w_j q_j(z)) + m_k - m_k|k-1`` (the single-cluster PHD
+weight of Lee, Clark and Salvi 2013, with ``lambda`` and the other shared terms dropped).
+``nu = birth_weight P_D / (max_range fov)`` (ours) is the intensity of a landmark not yet in
+the map, so a first detection does not zero every particle's weight when ``kappa = 0``.
 
 A particle whose log-weight is ``-inf`` (e.g. ``kappa = 0`` and a measurement nothing
 explains) has weight 0; if every particle's is ``-inf`` or not finite, the weights are
@@ -106,6 +120,7 @@ __all__ = ["PHDSLAM", "SLAMEstimate"]
 _LOG_2PI = math.log(2.0 * math.pi)
 _TRANSFORMS = ("srckf", "ekf")
 _POSE_SPREADS = ("predictive", "none")
+_WEIGHTINGS = ("single_feature", "scan")
 
 
 class SLAMEstimate(NamedTuple):
@@ -145,13 +160,15 @@ class PHDSLAM:
     ``OdometryModel``; ``transform`` ``"srckf"`` or ``"ekf"``; ``pose_spread``
     ``"predictive"`` or ``"none"``; ``ess_threshold`` in (0, 1]; ``seed`` for the one
     ``np.random.Generator``. ``phd`` optionally sets the map's birth / reduction parameters
-    (its sensor and transform are replaced by ours). Bad values raise ``ValueError``
+    (its sensor and transform are replaced by ours); ``weighting`` ``"single_feature"``
+    (Mullane's, the default) or ``"scan"`` (the whole scan's PHD likelihood). Bad values raise ``ValueError``
     naming them. The filter starts reset at the origin; call ``reset(pose0)``.
     """
 
     def __init__(self, num_particles: int, sensor: RangeBearingSensor, odometry: OdometryModel,
                  transform: str = "srckf", pose_spread: str = "predictive", ess_threshold: float = 0.5,
-                 seed: int | None = None, phd: GaussianMixturePHD | None = None) -> None:
+                 seed: int | None = None, phd: GaussianMixturePHD | None = None,
+                 weighting: str = "single_feature") -> None:
         if isinstance(num_particles, bool) or not isinstance(num_particles, (int, np.integer)) or num_particles < 1:
             raise ValueError(f"num_particles={num_particles!r} must be an integer >= 1")
         if not isinstance(sensor, RangeBearingSensor):
@@ -173,6 +190,9 @@ class PHDSLAM:
         self.transform = transform
         self.pose_spread = pose_spread
         self.ess_threshold = float(ess_threshold)
+        if weighting not in _WEIGHTINGS:
+            raise ValueError(f"weighting={weighting!r} is not one of {list(_WEIGHTINGS)}")
+        self.weighting = weighting
         base = phd if phd is not None else GaussianMixturePHD()
         self.phd = dataclasses.replace(base, sensor=sensor, transform=transform)
         self._rng = np.random.default_rng(seed)
@@ -376,9 +396,26 @@ class PHDSLAM:
             explained = np.zeros((M, N), dtype=bool)
         unexplained = ~explained & (Z[:, 0] <= sensor.max_range - sensor.range_buffer)[:, None]
 
-        increment = self._log_weight_increment(w, mu, S, pid, w_miss, pv, view_sizes, log_q, w_det, det_post,
-                                               chosen, slot, m_bar, log_kappa, M)
+        if self.weighting == "scan":
+            return _Batch(posterior, post_offsets, self._scan_increment(log_q, log_pd_w, view_offsets, w, pid, w_miss,
+                                                                        pv, w_det, M), unexplained)
+        parts = np.flatnonzero(has)
+        log_f = self._point_likelihood(m_bar, poses[parts], None if S_pose is None else S_pose[parts], Z)
+        increment = self._log_weight_increment(w, mu, S, pid, w_miss, pv, view_sizes, log_f, w_det, det_post,
+                                               slot, m_bar, log_kappa, M)
         return _Batch(posterior, post_offsets, increment, unexplained)
+
+    def _scan_increment(self, log_q, log_pd_w, view_offsets, w, pid, w_miss, pv, w_det, M):
+        """``weighting="scan"``: the PHD predictive likelihood of the whole scan, ``sum_z log(kappa
+        + nu + sum_j P_D w_j q_j(z)) + m_k - m_k|k-1`` (module docstring)."""
+        N = len(view_offsets) - 1
+        nu = self.phd.birth_weight * self.sensor.p_d / (self.sensor.max_range * self.sensor.fov)
+        log_den = detection_weights(log_q, log_pd_w, view_offsets, math.log(self.sensor.clutter_intensity + nu),
+                                    np.zeros_like(log_q))[0]
+        prior_mass = np.bincount(pid, weights=w, minlength=N)
+        post_mass = np.bincount(pid, weights=w_miss, minlength=N) + np.bincount(pv, weights=w_det.sum(axis=0),
+                                                                                minlength=N)
+        return log_den.sum(axis=0) + post_mass - prior_mass
 
     def _kalman(self, mu, S, poses, S_pose, Z, points):
         """Measurement prediction of the K in-view components (each with its particle's pose)
@@ -387,27 +424,10 @@ class PHDSLAM:
         ``points`` (K, 2) (M, K). The factors and gains once per component (the SRCKF by
         ``cubature_step``, the EKF by ``filters``), the M x K pairs by ``innovation``."""
         S_R = self.sensor.S_R
-        K = len(mu)
         if self.transform == "srckf":
             z_hat, S_zz, gain, new_S = srckf_landmark_step(poses, S_pose, mu, S, S_R)
         else:
-            if S_pose is None:
-                pred = ekf_measurement(lambda x: range_bearing(poses, x),
-                                       lambda x: range_bearing_jacobians(poses, x)[0], mu, S, S_R, angle_dims=(1,))
-                X_dev, P_xz = None, pred.P_xz
-            else:  # joint [pose; landmark] Gaussian centred on the sampled pose (eqs 20-24, 33-39)
-                x = np.concatenate([poses, mu], axis=1)
-                S_j = np.zeros((K, 5, 5))
-                S_j[:, :3, :3] = S_pose
-                S_j[:, 3:, 3:] = S
-
-                def jacobian(xx):
-                    J_l, J_p = range_bearing_jacobians(xx[..., :3], xx[..., 3:])
-                    return np.concatenate([J_p, J_l], axis=-1)
-
-                pred = ekf_measurement(lambda xx: range_bearing(xx[..., :3], xx[..., 3:]), jacobian, x, S_j, S_R,
-                                       angle_dims=(1,))
-                X_dev, P_xz = S_j[:, 3:, :], pred.P_xz[:, 3:, :]
+            pred, X_dev, P_xz = self._ekf_prediction(mu, S, poses, S_pose)
             # the z-independent part once per component (the measurement is the prediction itself)
             _, new_S, _ = ekf_update(mu, S, pred.z_hat, pred.z_hat, pred.S_zz, P_xz, S_R, pred.Z_dev, X_dev=X_dev,
                                      angle_dims=(1,))
@@ -415,8 +435,46 @@ class PHDSLAM:
         log_q, means, log_post = innovations(Z, z_hat, S_zz, gain, mu, new_S, points)
         return means, new_S, log_q, S_zz, log_post
 
-    def _log_weight_increment(self, w, mu, S, pid, w_miss, pv, view_sizes, log_q, w_det, det_post, chosen, slot,
-                              m_bar, log_kappa, M):
+    def _ekf_prediction(self, mu, S, poses, S_pose):
+        """The linearised measurement prediction of landmarks ``N(mu, S S^T)``, over the joint
+        ``[pose; landmark]`` Gaussian when ``S_pose`` is given: ``(prediction, X_dev, P_xz)``
+        with the landmark rows of the deviations and of the cross covariance."""
+        S_R = self.sensor.S_R
+        if S_pose is None:
+            pred = ekf_measurement(lambda x: range_bearing(poses, x), lambda x: range_bearing_jacobians(poses, x)[0],
+                                   mu, S, S_R, angle_dims=(1,))
+            return pred, None, pred.P_xz
+        K = len(mu)
+        x = np.concatenate([poses, mu], axis=1)
+        S_j = np.zeros((K, 5, 5))
+        S_j[:, :3, :3] = S_pose
+        S_j[:, 3:, 3:] = S
+
+        def jacobian(xx):
+            J_l, J_p = range_bearing_jacobians(xx[..., :3], xx[..., 3:])
+            return np.concatenate([J_p, J_l], axis=-1)
+
+        pred = ekf_measurement(lambda xx: range_bearing(xx[..., :3], xx[..., 3:]), jacobian, x, S_j, S_R,
+                               angle_dims=(1,))
+        return pred, S_j[:, 3:, :], pred.P_xz[:, 3:, :]
+
+    def _point_likelihood(self, m_bar, poses, S_pose, Z):
+        """``log g(z | m̄, X)`` (M, P): the measurement likelihood of each scan row given the
+        landmark exactly at ``m̄`` (P, 2), for each particle's pose (P, 3); with
+        ``"predictive"`` integrated over the particle's pose spread (the landmark factor is
+        0), by the same transform as the map update (eqs 20-24)."""
+        P = len(m_bar)
+        zero = np.zeros((P, 2, 2))
+        if self.transform == "srckf":
+            z_hat, S_zz, _, _ = srckf_landmark_step(poses, S_pose, m_bar, zero, self.sensor.S_R)
+        else:
+            pred = self._ekf_prediction(m_bar, zero, poses, S_pose)[0]
+            z_hat, S_zz = pred.z_hat, pred.S_zz
+        unit = np.broadcast_to(np.eye(2), (P, 2, 2))
+        return innovations(Z, z_hat, S_zz, zero, m_bar, unit, m_bar)[0]
+
+    def _log_weight_increment(self, w, mu, S, pid, w_miss, pv, view_sizes, log_f, w_det, det_post, slot, m_bar,
+                              log_kappa, M):
         """Single-feature strategy per particle (empty-set where nothing is in view), with
         the shared factors ``kappa^(|Z|-1)`` and ``exp(-lambda)`` dropped (module docstring)."""
         N = len(view_sizes)
@@ -433,7 +491,7 @@ class PHDSLAM:
             log_miss = math.log(1.0 - p_d) if p_d < 1.0 else -math.inf
             log_pd = math.log(p_d) if p_d > 0.0 else -math.inf
             if M:
-                lq = log_q[:, chosen]  # (M, P)
+                lq = log_f  # (M, P): log g(z | m̄, X) of each particle with a view
                 top = lq.max(axis=0)
                 log_sum_q = top + np.log(np.exp(lq - top).sum(axis=0))
                 log_A = np.logaddexp(log_miss + log_kappa, log_pd + log_sum_q)

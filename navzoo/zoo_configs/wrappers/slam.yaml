@@ -15,6 +15,7 @@ wrappers:
     num_particles: 20
     transform: srckf       # srckf | ekf
     pose_spread: predictive  # predictive | none
+    weighting: scan        # scan (the whole scan's PHD likelihood) | single_feature (Mullane's)
 callbacks:
   extra:
     - _target_: navzoo.callbacks.SlamMetricsCallback

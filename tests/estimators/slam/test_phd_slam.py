@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from scipy.stats import multivariate_normal
 
+from navzoo.core.motion import integrate_pose
 from navzoo.estimators.slam import OdometryModel, RangeBearingSensor, Scenario, ScenarioConfig
 from navzoo.estimators.slam.gmphd import GaussianMixture, GaussianMixturePHD
 from navzoo.estimators.slam.phd_slam import PHDSLAM
@@ -107,9 +108,14 @@ def _brute_force_increment(phd, sensor, mix, pose, Z):
         return delta + (math.log(kappa) if M else 0.0)
     view = np.flatnonzero(upd.in_view)
     j = view[np.argmax(mix.weights[view])]
-    k = int(np.flatnonzero(view == j)[0])
-    A = (1 - sensor.p_d) * (kappa if M else 1.0) + sensor.p_d * np.exp(upd.log_q[:, k]).sum()
     m_bar = mix.means[j]
+    # the likelihood of each z given the landmark exactly at m-bar: N(z; h(m-bar, pose), R)
+    R = sensor.S_R @ sensor.S_R.T
+    h = np.array([np.hypot(*(m_bar - pose[:2])), np.arctan2(*(m_bar - pose[:2])[::-1]) - pose[2]])
+    nu = Z - h
+    nu[:, 1] = (nu[:, 1] + np.pi) % (2 * np.pi) - np.pi
+    g = multivariate_normal(np.zeros(2), R).pdf(nu) if M else np.zeros(0)
+    A = (1 - sensor.p_d) * (kappa if M else 1.0) + sensor.p_d * np.sum(g)
 
     def density(m):
         return sum(w * multivariate_normal(mu, S @ S.T).pdf(m_bar) for w, mu, S in zip(*m) if w > 0)
@@ -130,6 +136,57 @@ def test_weight_increment_equals_brute_force(transform):
     batch = _update(slam, maps, poses, None, Z)
     ref = [_brute_force_increment(slam.phd, sensor, maps[p], pose, Z) for p in range(5)]
     np.testing.assert_allclose(batch.log_weight_increment, ref, rtol=1e-8, atol=1e-8)
+
+
+@pytest.mark.parametrize("transform", ["srckf", "ekf"])
+def test_scan_weight_is_the_phd_likelihood_of_the_whole_scan(transform):
+    rng = np.random.default_rng(4)
+    pose = np.array([0.5, 0.0, 0.2])
+    sensor = RangeBearingSensor(clutter_rate=0.0)  # kappa = 0: nu alone keeps unexplained rows finite
+    slam = PHDSLAM(4, sensor, OdometryModel(), transform=transform, pose_spread="none", seed=0, weighting="scan")
+    maps = _random_maps(rng, 4, pose)
+    maps[1] = GaussianMixture.empty()
+    Z = np.vstack([_scan_near(rng, maps, pose), [[12.0, 1.0]]])  # a row no component explains
+    batch = _update(slam, maps, np.tile(pose, (4, 1)), None, Z)
+    nu = slam.phd.birth_weight * sensor.p_d / (sensor.max_range * sensor.fov)
+    for p in range(4):
+        upd = slam.phd.update(maps[p], pose, Z)
+        w_view = maps[p].weights[upd.in_view]
+        den = nu + (sensor.p_d * w_view[None, :] * np.exp(upd.log_q)).sum(axis=1)
+        ref = np.log(den).sum() + upd.posterior_count - upd.prior_count
+        assert batch.log_weight_increment[p] == pytest.approx(ref, rel=1e-9, abs=1e-9)
+
+
+@pytest.mark.parametrize("weighting", ["single_feature", "scan"])
+def test_weights_peak_at_the_true_heading_on_a_known_map(weighting):
+    cfg = ScenarioConfig(num_landmarks=300, clutter_rate=0.0, p_d=1.0)
+    run = Scenario(cfg, seed=TEST_SEED).run()
+    sensor, odo = _models(cfg)
+    slam = PHDSLAM(9, sensor, odo, transform="ekf", pose_spread="none", seed=0, weighting=weighting)
+    k = 50
+    L = len(run.landmarks)
+    known = GaussianMixture(np.ones(L), run.landmarks.copy(), np.tile(0.05 * np.eye(2), (L, 1, 1)))
+    poses = np.tile(run.poses[k + 1], (9, 1))
+    poses[:, 2] += np.radians(np.linspace(-4.0, 4.0, 9))
+    inc = _update(slam, [known] * 9, poses, None, run.scans[k]).log_weight_increment
+    assert abs(int(np.argmax(inc)) - 4) <= 1  # within 1 deg of the truth
+    assert inc[4] - max(inc[0], inc[-1]) > (50.0 if weighting == "scan" else 3.0)  # the whole scan is sharper
+
+
+def test_scan_weighting_beats_dead_reckoning_over_a_lap_segment():
+    cfg = ScenarioConfig(clutter_rate=5.0)
+    run = Scenario(cfg, seed=TEST_SEED + 1).run()
+    sensor, odo = _models(cfg)
+    slam = PHDSLAM(20, sensor, odo, transform="ekf", pose_spread="none", seed=0, weighting="scan")
+    slam.reset(run.poses[0])
+    steps = 250
+    est = np.array([slam.step(run.odometry[k], run.dt, run.scans[k]).pose for k in range(steps)])
+    dr = [run.poses[0]]
+    for k in range(steps):
+        dr.append(integrate_pose(dr[-1][None], run.odometry[k][:1], run.odometry[k][1:], run.dt)[0])
+    err = np.linalg.norm(est[:, :2] - run.poses[1:steps + 1, :2], axis=1)
+    dr_err = np.linalg.norm(np.array(dr[1:])[:, :2] - run.poses[1:steps + 1, :2], axis=1)
+    assert np.sqrt(np.mean(err ** 2)) < 0.5 * np.sqrt(np.mean(dr_err ** 2))
 
 
 def test_predictive_ekf_with_zero_pose_spread_equals_known_pose():
@@ -228,6 +285,7 @@ def test_empty_scan_works(default_run, transform, pose_spread):
     (dict(ess_threshold=0.0), "ess_threshold"),
     (dict(ess_threshold=1.5), "ess_threshold"),
     (dict(ess_threshold=float("nan")), "ess_threshold"),
+    (dict(weighting="empty"), "weighting='empty'"),
 ])
 def test_bad_construction_raises(kwargs, name):
     args = dict(num_particles=3, sensor=RangeBearingSensor(), odometry=OdometryModel()) | kwargs
