@@ -81,7 +81,7 @@ nav:
       - Quadrotor GRU-A3C (quad_gru_a3c): papers/quad_gru_a3c.md
       - Attitude from images and LiDAR (attitude): papers/attitude.md
       - SRCKF-PHD-SLAM vs RB-PHD-SLAM (phd_slam): papers/phd_slam.md
-      - Roadmap (SLAM, exploration): papers/roadmap.md
+      - Roadmap (exploration): papers/roadmap.md
   - Leaderboard: leaderboard.md
   - Performance: performance.md
   - API reference:

@@ -192,7 +192,7 @@ def _write_leaderboard(results_dir: Path, reps: int, workers: int, on_error: OnE
     table_notes: dict[str, str] = {}
     if (results_dir / "slam" / "runs").is_dir():
         data = slam.load(results_dir / "slam" / "runs", on_error=on_error)
-        if data.jobs or data.off_plan:  # a folder of files outside the plan shows as "0 of 440 present"
+        if data.jobs or data.off_plan:  # a folder of files outside the plan shows as "0 of the planned jobs present"
             written.append(slam.write(results_dir, data=data))
             headlines["slam"] = slam.headline(data=data)
             table_notes["slam"] = slam.headline_line(data)

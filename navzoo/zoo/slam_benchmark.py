@@ -1,20 +1,30 @@
 """``navzoo slam-benchmark``: the Monte-Carlo benchmark of paper 002, SRCKF-PHD-SLAM vs RB-PHD-SLAM.
 
-    navzoo slam-benchmark --workers 2                     # the full design, 440 jobs, resumable
+    navzoo slam-benchmark --workers 2                     # the full design, 480 jobs, resumable
     navzoo slam-benchmark --only ablation --workers 2     # one block
-    navzoo slam-benchmark --quick --out-dir /tmp/slam     # smoke test: 2 seeds, 40 steps, 3 cells
+    navzoo slam-benchmark --quick --out-dir /tmp/slam     # smoke test: 2 seeds, 40 steps, 3 cells, 20 jobs
 
 A *job* is one filter on one simulated run: (cell, variant, seed). A cell fixes the clutter
-rate, P_D and the particle count; a variant fixes ``transform`` and ``pose_spread`` of
-``navzoo.estimators.slam.PHDSLAM``. The design (issue 56, item 10; every number ours except
-P_D 0.95, the seed's):
+rate, P_D and the particle count; a variant fixes ``transform``, ``pose_spread`` and ``weighting``
+of ``navzoo.estimators.slam.PHDSLAM``. Every variant but the weighting block's two weights the
+particles by Mullane's single-feature strategy (``weighting="single_feature"``, the issue's).
+The design (issue 56, item 10, plus the weighting block; every number ours except P_D 0.95,
+the seed's):
 
 * ``grid``: clutter rate in {0, 5, 10, 20} per scan x P_D in {0.95, 0.8}, 50 particles, RB and
   SRCKF (320 jobs at 20 seeds);
 * ``particles``: 10 and 100 particles at clutter 10, P_D 0.95, RB and SRCKF (80 jobs);
 * ``ablation``: {ekf, srckf} x {none, predictive} at clutter 10, P_D 0.95, 50 particles. Two of
   the four (RB = ekf + none, SRCKF = srckf + predictive) are the grid's jobs of that cell and are
-  not run twice (40 new jobs). In all 440 jobs at 20 seeds.
+  not run twice (40 new jobs);
+* ``weighting``: RB and SRCKF with the scan weight (``weighting="scan"``: the PHD predictive
+  likelihood of the whole scan, the single-cluster PHD weighting of Lee, Clark and Salvi and of
+  Swain and Clark) at the same cell, ``rb_scan`` and ``srckf_scan`` (40 jobs); their
+  single-feature counterparts are the grid's jobs of that cell. In all 480 jobs at 20 seeds.
+
+Order: the default cell's rb, srckf, rb_scan and srckf_scan jobs come first, seed by seed (the
+four variants of seed 1000, then of 1001, ...), so a partial run already holds paired headline
+comparisons; then the rest, cell by cell.
 
 Seeds: 20 paired seeds, ``BENCHMARK_SEEDS`` = 1000..1019, disjoint from the test seeds (9001-9003).
 A seed is both the ``Scenario`` seed and the filter's seed, for every variant of a cell (common
@@ -34,15 +44,16 @@ maps are scored against the landmarks seen so far. The estimated pose is kept to
 final extracted map. A summary (position and heading RMSE over the run, mean OSPA / GOSPA,
 final count errors, median and mean ms per step, resampling count) is computed at full
 resolution; the per-step arrays are stored every ``STRIDE`` = 2 steps (float16 for the errors,
-counts and timings, float32 for the pose), which keeps a job file near 10 kB and the 440 files
+counts and timings, float32 for the pose), which keeps a job file near 10 kB and the 480 files
 near 5 MB.
 
 Files: ``results/slam/runs/<cell>__<variant>__seed<k>.npz`` (``job_path``), a compressed npz with
-the arrays and a ``meta`` JSON string (the job's settings, the summary, the metric parameters
-and the ``provenance``, ``navzoo.zoo.provenance``), written atomically (``navzoo.core.atomic``).
-A rerun skips every job whose file loads and whose settings and metric parameters equal the
-job's (``read_job``, ``metric_settings``):
-a killed run resumes where it stopped. Jobs run in spawned worker processes
+the arrays and a ``meta`` JSON string (the job's settings, ``Job.settings``: its fields, the
+transform, the pose spread and, for a weighting other than single-feature, ``weighting``; the
+summary, the metric parameters and the ``provenance``, ``navzoo.zoo.provenance``), written
+atomically (``navzoo.core.atomic``). A rerun skips every job whose file loads and whose settings
+and metric parameters equal the job's (``read_job``, ``metric_settings``): a killed run
+resumes where it stopped. Jobs run in spawned worker processes
 (``concurrent.futures.ProcessPoolExecutor``, as ``navzoo evaluate``; ``--workers 0`` in this
 process) with a tqdm progress bar; each worker writes its own file, a failed job is reported
 at the end (exit status 1) and does not stop the others. ``navzoo leaderboard`` builds
@@ -67,28 +78,35 @@ import numpy as np
 
 from navzoo.core.atomic import atomic_write_bytes, remove_stale_temporaries
 
-__all__ = ["Job", "VARIANTS", "BLOCKS", "BENCHMARK_SEEDS", "TEST_SEEDS", "DEFAULT_CELL", "OSPA_C", "OSPA_P",
+__all__ = ["Job", "VARIANTS", "LABELS", "ABLATION_VARIANTS", "WEIGHTING_VARIANTS", "HEAD_VARIANTS",
+           "BLOCKS", "BENCHMARK_SEEDS", "TEST_SEEDS", "DEFAULT_CELL", "OSPA_C", "OSPA_P",
            "GOSPA_ALPHA", "STRIDE", "FORMAT", "RUNS_DIR", "QUICK_DIR", "plan_jobs", "job_path", "read_job",
            "filter_models", "metric_settings", "stored_steps", "run_job", "write_job_file", "run_benchmark", "main"]
 
-#: variant name -> (transform, pose_spread) of PHDSLAM
+#: variant name -> (transform, pose_spread, weighting) of PHDSLAM
 VARIANTS = {
-    "rb": ("ekf", "none"),                  # RB-PHD-SLAM (Mullane et al. 2011)
-    "srckf": ("srckf", "predictive"),       # SRCKF-PHD-SLAM (paper 002)
-    "ekf_predictive": ("ekf", "predictive"),
-    "srckf_none": ("srckf", "none"),
+    "rb": ("ekf", "none", "single_feature"),                  # RB-PHD-SLAM (Mullane et al. 2011)
+    "srckf": ("srckf", "predictive", "single_feature"),       # SRCKF-PHD-SLAM (paper 002)
+    "ekf_predictive": ("ekf", "predictive", "single_feature"),
+    "srckf_none": ("srckf", "none", "single_feature"),
+    "rb_scan": ("ekf", "none", "scan"),                       # the weighting block
+    "srckf_scan": ("srckf", "predictive", "scan"),
 }
+ABLATION_VARIANTS = ("rb", "srckf", "ekf_predictive", "srckf_none")
+WEIGHTING_VARIANTS = ("rb_scan", "srckf_scan")
+HEAD_VARIANTS = ("rb", "srckf", "rb_scan", "srckf_scan")  # the default cell's, run first
 LABELS = {"rb": "RB-PHD-SLAM", "srckf": "SRCKF-PHD-SLAM", "ekf_predictive": "EKF + predictive",
-          "srckf_none": "SRCKF + none"}
+          "srckf_none": "SRCKF + none", "rb_scan": "RB-PHD-SLAM, scan weight",
+          "srckf_scan": "SRCKF-PHD-SLAM, scan weight"}
 RESULTS_DIR = Path("results")  # navzoo.zoo.results.RESULTS_DIR; not imported, it would pull torch into each worker
-BLOCKS = ("grid", "particles", "ablation")
+BLOCKS = ("grid", "particles", "ablation", "weighting")
 BENCHMARK_SEEDS = tuple(range(1000, 1020))  # 20 paired seeds; the tests use 9001-9003
 TEST_SEEDS = (9001, 9002, 9003)
 CLUTTER_RATES = (0.0, 5.0, 10.0, 20.0)
 DETECTION_PROBS = (0.95, 0.8)
 GRID_PARTICLES = 50
 PARTICLE_COUNTS = (10, 100)
-DEFAULT_CELL = (10.0, 0.95, 50)  # (clutter rate, P_D, particles): the particle and ablation block's cell
+DEFAULT_CELL = (10.0, 0.95, 50)  # (clutter rate, P_D, particles): the particle, ablation and weighting block's cell
 OSPA_C, OSPA_P, GOSPA_ALPHA = 5.0, 1.0, 2.0
 STRIDE = 2  # per-step arrays are stored every STRIDE steps (the summary uses every step)
 FORMAT = 1  # job-file format version
@@ -130,9 +148,17 @@ class Job:
     def pose_spread(self) -> str:
         return VARIANTS[self.variant][1]
 
+    @property
+    def weighting(self) -> str:
+        return VARIANTS[self.variant][2]
+
     def settings(self) -> dict:
-        """The job's settings as stored in its file (what ``read_job`` compares)."""
-        return {**asdict(self), "transform": self.transform, "pose_spread": self.pose_spread}
+        """The job's settings as stored in its file (what ``read_job`` compares). ``weighting`` only
+        when it is not the default single-feature one (the files made before it existed stay valid)."""
+        out = {**asdict(self), "transform": self.transform, "pose_spread": self.pose_spread}
+        if self.weighting != "single_feature":
+            out["weighting"] = self.weighting
+        return out
 
 
 def _check_int(name: str, value, low: int) -> int:
@@ -158,8 +184,9 @@ def plan_jobs(only=None, seeds=None, steps: int | None = None, num_particles: in
     ``only``: blocks (``"grid,ablation"`` or a list; default all); ``seeds``: a number (the
     first of ``BENCHMARK_SEEDS`` and on) or a list of seeds; ``steps``: steps of the lap (None:
     all); ``num_particles``: replaces every cell's particle count (tests). ``quick``: 2 seeds,
-    40 steps, the grid's two P_D cells at clutter 10, the particle block's 10 particles and the
-    ablation. Bad values raise ``ValueError`` naming them."""
+    40 steps, the grid's two P_D cells at clutter 10, the particle block's 10 particles, the
+    ablation and the weighting block. The default cell's ``HEAD_VARIANTS`` come first, seed by
+    seed. Bad values raise ``ValueError`` naming them."""
     blocks = _parse_blocks(only)
     if seeds is None:
         seeds = QUICK_SEEDS if quick else len(BENCHMARK_SEEDS)
@@ -192,14 +219,17 @@ def plan_jobs(only=None, seeds=None, steps: int | None = None, num_particles: in
     if "particles" in blocks:
         cells += [(c0, pd0, n, v) for n in counts for v in ("rb", "srckf")]
     if "ablation" in blocks:
-        cells += [(c0, pd0, n0, v) for v in VARIANTS]
+        cells += [(c0, pd0, n0, v) for v in ABLATION_VARIANTS]
+    if "weighting" in blocks:
+        cells += [(c0, pd0, n0, v) for v in WEIGHTING_VARIANTS]
+    head = [x for x in ((c0, pd0, n0, v) for v in HEAD_VARIANTS) if x in cells]
+    order = [(s, x) for s in seeds for x in head] + [(s, x) for x in cells if x not in head for s in seeds]
     jobs, seen = [], set()
-    for c, pd, n, v in cells:
-        for s in seeds:
-            job = Job(float(c), float(pd), num_particles or n, v, int(s), steps)
-            if job not in seen:
-                seen.add(job)
-                jobs.append(job)
+    for s, (c, pd, n, v) in order:
+        job = Job(float(c), float(pd), num_particles or n, v, int(s), steps)
+        if job not in seen:
+            seen.add(job)
+            jobs.append(job)
     return jobs
 
 
@@ -285,7 +315,7 @@ def run_job(job: Job, out_dir: str | Path) -> dict:
     T = run.num_steps if job.steps is None else min(job.steps, run.num_steps)
     sensor, odometry = filter_models(config)
     slam = PHDSLAM(job.num_particles, sensor, odometry, transform=job.transform, pose_spread=job.pose_spread,
-                   seed=job.seed)
+                   weighting=job.weighting, seed=job.seed)
     slam.reset(run.poses[0])
     series = {k: np.empty(T) for k in _SERIES}
     counts = {k: np.empty(T, dtype=np.int32) for k in _COUNTS}

@@ -51,6 +51,7 @@ def test_paired_drop_and_table_rows(three):
     assert "0.100 | 0.200 | 0.500 | 1.000" in row_a  # SLAM and odometry RMSE, final errors
     out = nav_slam.write(three, runs)
     assert out.name == "nav_slam.md" and "**all cells**" in out.read_text()
+    assert (three / "figures" / nav_slam.FIGURE).stat().st_size > 1000
 
 
 def test_episodes_pair_by_seed_only_where_every_mode_has_them(three):

@@ -23,7 +23,7 @@ from navzoo.zoo.tables import slam as table
 # -- the job list --------------------------------------------------------------------------------
 def test_full_plan_counts_per_block():
     jobs = sb.plan_jobs()
-    assert len(jobs) == len(set(jobs)) == 440
+    assert len(jobs) == len(set(jobs)) == 480
     assert len(sb.plan_jobs("grid")) == 8 * 2 * 20
     assert len(sb.plan_jobs("particles")) == 2 * 2 * 20
     ablation = sb.plan_jobs("ablation")
@@ -32,8 +32,18 @@ def test_full_plan_counts_per_block():
     assert len(set(ablation) & set(sb.plan_jobs("grid"))) == 2 * 20
     assert len(sb.plan_jobs(["grid", "ablation"])) == 320 + 40
     assert {(j.clutter_rate, j.p_d, j.num_particles) for j in ablation} == {sb.DEFAULT_CELL}
-    assert Counter(j.variant for j in ablation) == {v: 20 for v in sb.VARIANTS}
+    assert Counter(j.variant for j in ablation) == {v: 20 for v in sb.ABLATION_VARIANTS}
+    weighting = sb.plan_jobs("weighting")
+    assert len(weighting) == 2 * 20 and not set(weighting) & set(sb.plan_jobs(["grid", "particles", "ablation"]))
+    assert {(j.clutter_rate, j.p_d, j.num_particles) for j in weighting} == {sb.DEFAULT_CELL}
+    assert Counter(j.variant for j in weighting) == {"rb_scan": 20, "srckf_scan": 20}
+    assert Counter(j.weighting for j in jobs) == {"single_feature": 440, "scan": 40}
     assert {j.steps for j in jobs} == {None}  # one full lap
+    # the default cell's four headline variants come first, seed by seed
+    head = jobs[:80]
+    assert {(j.clutter_rate, j.p_d, j.num_particles) for j in head} == {sb.DEFAULT_CELL}
+    assert [j.variant for j in head[:4]] == list(sb.HEAD_VARIANTS) and {j.seed for j in head[:4]} == {1000}
+    assert Counter(j.variant for j in head) == {v: 20 for v in sb.HEAD_VARIANTS}
 
 
 def test_plan_is_paired_and_seeds_disjoint_from_the_tests():
@@ -52,7 +62,7 @@ def test_plan_is_paired_and_seeds_disjoint_from_the_tests():
 
 def test_quick_plan():
     jobs = sb.plan_jobs(quick=True)
-    assert len(jobs) == 16 and {j.steps for j in jobs} == {sb.QUICK_STEPS}
+    assert len(jobs) == 20 and {j.steps for j in jobs} == {sb.QUICK_STEPS}
     assert {j.seed for j in jobs} == {1000, 1001}
 
 
@@ -112,10 +122,52 @@ def test_tiny_run_end_to_end_and_resume(tmp_path, capsys):
     assert {p.name for p in (tmp_path / "results" / "figures").glob("*.png")} == set(table.FIGURES)
 
 
+def test_scan_variants_pass_their_weighting_to_the_filter(tmp_path, monkeypatch):
+    import navzoo.estimators.slam as slam
+
+    calls = []
+
+    class Recording(slam.PHDSLAM):
+        def __init__(self, *args, **kwargs):
+            calls.append(kwargs)
+            super().__init__(*args, **kwargs)
+
+    monkeypatch.setattr(slam, "PHDSLAM", Recording)
+    expected = {"rb": ("ekf", "none", "single_feature"), "srckf": ("srckf", "predictive", "single_feature"),
+                "rb_scan": ("ekf", "none", "scan"), "srckf_scan": ("srckf", "predictive", "scan")}
+    for variant, (transform, spread, weighting) in expected.items():
+        job = sb.Job(10.0, 0.95, 3, variant, 9001, steps=3)
+        assert (job.transform, job.pose_spread, job.weighting) == (transform, spread, weighting)
+        sb.run_job(job, tmp_path)
+        assert {k: calls[-1][k] for k in ("transform", "pose_spread", "weighting")} == {
+            "transform": transform, "pose_spread": spread, "weighting": weighting}
+        settings = sb.read_job(sb.job_path(tmp_path, job))["meta"]["settings"]
+        assert settings == job.settings()
+        # the single-feature variants' settings keep their old keys (older files stay valid)
+        assert settings.get("weighting") == (None if weighting == "single_feature" else weighting)
+    assert sb.LABELS["rb_scan"] == "RB-PHD-SLAM, scan weight"
+
+
+def test_weighting_table(tmp_path):
+    plan = sb.plan_jobs(["grid", "weighting"], seeds=3, steps=6)
+    shift = {"rb": 0.0, "srckf": -0.1, "rb_scan": -1.0, "srckf_scan": -1.3}
+    _synthetic(tmp_path, plan, lambda job: {"position_rmse": 3.0 + shift[job.variant] + 0.01 * job.seed % 5})
+    data = table.load(tmp_path, plan)
+    text = table.weighting_table(data)
+    assert "| scan | RB-PHD-SLAM, scan weight | 3 |" in text and "| single-feature | RB-PHD-SLAM | 3 |" in text
+    assert "| SRCKF minus RB (scan weight) | 3 pairs | **-0.300 [-0.300, -0.300]** |" in text
+    assert "| RB: scan minus single-feature | 3 pairs | **-1.000 [-1.000, -1.000]** |" in text
+    assert "| SRCKF: scan minus single-feature | 3 pairs | **-1.200 [-1.200, -1.200]** |" in text
+    coverage = table.coverage(table.load(tmp_path, sb.plan_jobs(seeds=3, steps=6)))  # all blocks: partial
+    assert "(grid 48/48, particles 0/12, ablation 6/12, weighting 6/6)" in coverage
+    page = table.write(tmp_path / "res", runs_dir=tmp_path, plan=plan, plots=False).read_text()
+    assert "## Particle weight: single-feature vs scan" in page and "SRCKF minus RB (scan weight)" in page
+
+
 def test_cli_list(tmp_path, capsys):
     assert sb.main(["--quick", "--list", "--out-dir", str(tmp_path)]) == 0
     out = capsys.readouterr()
-    assert len(out.out.split()) == 16 and "16 of 16 jobs to run" in out.err
+    assert len(out.out.split()) == 20 and "20 of 20 jobs to run" in out.err
 
 
 # -- the tables on synthetic job files --------------------------------------------------------------
@@ -164,7 +216,7 @@ def test_table_gives_the_known_paired_difference(tmp_path):
 
 
 def test_partial_set_says_so(tmp_path):
-    plan = sb.plan_jobs(seeds=2, steps=6)  # 44 jobs
+    plan = sb.plan_jobs(seeds=2, steps=6)  # 48 jobs
     present = [j for j in plan if not (j.variant == "srckf" and j.seed == 1001)]
     _synthetic(tmp_path, present, lambda job: {})
     _synthetic(tmp_path, [sb.Job(0.0, 0.95, 50, "rb", 1005, steps=6)], lambda job: {})  # not in the plan
@@ -180,7 +232,7 @@ def test_partial_set_says_so(tmp_path):
     assert "| 1 pairs |" in table.grid_table(data)
     assert table.headline(data=data).startswith("**Partial")
     out = table.write(tmp_path / "res", runs_dir=tmp_path, plan=plan, on_error=lambda *a: None, plots=False)
-    assert f"**Partial: {len(present)} of 44" in out.read_text()
+    assert f"**Partial: {len(present)} of 48" in out.read_text()
 
 
 def test_write_without_files(tmp_path):
@@ -203,7 +255,7 @@ def test_leaderboard_includes_the_slam_table(tmp_path):
     _synthetic(results / "slam" / "runs", plan[:10], lambda job: {})  # a partial set of the *full* plan's files
     paths, headlines = write_leaderboard(results, reps=20, progress=False, workers=1)
     assert results / "tables" / "slam.md" in paths
-    assert "**Partial: 0 of 440" in (results / "tables" / "slam.md").read_text()  # 6-step files: not the plan
+    assert "**Partial: 0 of 480" in (results / "tables" / "slam.md").read_text()  # 6-step files: not the plan
     board = (results / "LEADERBOARD.md").read_text()
     assert "- [slam](tables/slam.md): SRCKF minus RB-PHD-SLAM" in board
     assert headlines["slam"].startswith("**Partial")

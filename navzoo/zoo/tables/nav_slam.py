@@ -24,15 +24,16 @@ import numpy as np
 
 from navzoo.zoo.provenance import is_dirty
 from navzoo.zoo.results import RESULTS_DIR, OnError, load_checked
-from navzoo.zoo.tables.output import write_table
+from navzoo.zoo.tables.output import save_figure, write_table
 from navzoo.zoo.tables.slam import paired_interval
 
-__all__ = ["MODES", "SUITE", "TARGET_DROP", "load", "pairs", "table", "headline_line", "write"]
+__all__ = ["MODES", "SUITE", "TARGET_DROP", "FIGURE", "load", "pairs", "table", "headline_line", "plot", "write"]
 
 SUITE = "nav_slam"
 MODES = ("true", "slam", "odometry")
 EXPERIMENT = "nav_td3"
 TARGET_DROP = 0.05
+FIGURE = "nav_slam_success.png"
 
 
 def _file(results_dir: Path, experiment: str, mode: str, seed: int = 0) -> Path:
@@ -130,6 +131,37 @@ def headline_line(runs: dict[str, dict]) -> str:
             f"{float(_success(p['true']).mean() - _success(p['odometry']).mean()):+.3f}")
 
 
+def plot(runs: dict[str, dict], path: Path) -> Path:
+    """Success per cell for the three pose sources (bars with 95 % Wilson intervals), as a PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from navzoo.zoo.tables.stats import wilson
+
+    cells = sorted(set.intersection(*(set(r["cells"]) for r in runs.values())))
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(cells) + 2), 3.6))
+    width = 0.8 / len(MODES)
+    for i, mode in enumerate(MODES):
+        rates, lows, highs = [], [], []
+        for c in cells:
+            s = _success(pairs(runs, c)[mode])
+            lo, hi = wilson(int(s.sum()), len(s))
+            rates.append(s.mean() if len(s) else np.nan)
+            lows.append(rates[-1] - lo)
+            highs.append(hi - rates[-1])
+        x = np.arange(len(cells)) + (i - (len(MODES) - 1) / 2) * width
+        ax.bar(x, rates, width, yerr=[lows, highs], capsize=2, label=f"{mode} pose")
+    ax.set_xticks(np.arange(len(cells)), cells, rotation=30, ha="right")
+    ax.set_ylabel("success rate")
+    ax.set_ylim(0, 1)
+    ax.legend(frameon=False, fontsize=8)
+    ax.set_title("TD3 on nav_slam: goal slots from the true, SLAM or odometry pose", fontsize=9)
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
 def write(results_dir: str | Path = RESULTS_DIR, runs: dict[str, dict] | None = None,
           on_error: OnError | None = None) -> Path | None:
     """``<results_dir>/tables/nav_slam.md``, or None when the three files are not all there."""
@@ -151,7 +183,9 @@ def write(results_dir: str | Path = RESULTS_DIR, runs: dict[str, dict] | None = 
         f"Target: a success drop from true to SLAM pose of at most {TARGET_DROP:g}. Built by `navzoo leaderboard` "
         f"from `results/{SUITE}/*.json`.", "",
         headline_line(runs) + ".", "", table(runs), "",
+        f"![success per cell with the true, SLAM and odometry pose](../figures/{FIGURE})", "",
     ]
+    plot(runs, results_dir / "figures" / FIGURE)
     if dirty:
         lines += [f"† made from a git tree with uncommitted changes: {', '.join(dirty)}", ""]
     return write_table(results_dir / "tables" / "nav_slam.md", "\n".join(lines))

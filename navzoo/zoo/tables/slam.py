@@ -12,11 +12,13 @@ the final count error (expected landmark count minus the landmarks seen, signed)
 median ms per step. Below each pair of filters, the paired difference SRCKF minus RB over the
 seeds both have (the same scenario and filter seed: common random numbers), mean and its 95 %
 Student-t interval (``paired_interval``); for the count error the difference of the absolute
-final count errors. Negative differences favour SRCKF-PHD-SLAM. The particle table and the
-2 x 2 ablation ({ekf, srckf} x {none, predictive}, each variant minus RB) follow the same form.
+final count errors. Negative differences favour SRCKF-PHD-SLAM. The particle table, the
+2 x 2 ablation ({ekf, srckf} x {none, predictive}, each variant minus RB) and the weighting
+table (RB and SRCKF with the single-feature and the scan weight: SRCKF minus RB under the scan
+weight, and scan minus single-feature for each filter) follow the same form.
 
 Coverage: the tables count the files present against the planned design
-(``slam_benchmark.plan_jobs()``, 440 jobs): a partial set says so at the top of the page and in
+(``slam_benchmark.plan_jobs()``, 480 jobs): a partial set says so at the top of the page and in
 the headline, and each row gives its number of seeds. Files not in the plan (another seed
 count, a ``--quick`` or ``--steps`` run) are left out and counted. A file that does not load
 raises ``ValueError`` naming it, or with ``on_error`` is skipped; files made from a git tree with
@@ -41,6 +43,7 @@ from navzoo.zoo.slam_benchmark import (
     LABELS,
     PARTICLE_COUNTS,
     VARIANTS,
+    WEIGHTING_VARIANTS,
     Job,
     plan_jobs,
     read_job,
@@ -48,7 +51,8 @@ from navzoo.zoo.slam_benchmark import (
 from navzoo.zoo.tables.output import save_figure, write_table
 from navzoo.zoo.tables.suites import DIRTY
 
-__all__ = ["load", "paired_interval", "grid_table", "particle_table", "ablation_table", "coverage", "headline",
+__all__ = ["load", "paired_interval", "grid_table", "particle_table", "ablation_table", "weighting_table",
+           "coverage", "headline",
            "headline_line", "focus_cell", "main",
            "write", "METRICS", "FIGURES"]
 
@@ -210,13 +214,29 @@ def ablation_table(data: Data) -> str:
     summ = {v: data.summaries(*focus_cell(data), v) for v in VARIANTS}
     order = ["rb", "srckf_none", "ekf_predictive", "srckf"]
     for v in order:
-        tr, ps = VARIANTS[v]
+        tr, ps, _ = VARIANTS[v]
         lines.append("| " + " | ".join([tr, ps, LABELS[v], str(len(summ[v])), *_means(summ[v])]) + " |")
     what = {"srckf_none": "cubature alone", "ekf_predictive": "pose spread alone", "srckf": "both changes"}
     for v in order[1:]:
         pairs = len(set(summ[v]) & set(summ["rb"]))
         lines.append("| " + " | ".join(["", "", f"{LABELS[v]} minus RB ({what[v]})", f"{pairs} pairs",
                                         *_diffs(summ[v], summ["rb"])]) + " |")
+    return "\n".join(lines)
+
+
+def weighting_table(data: Data) -> str:
+    """RB and SRCKF with the single-feature and the scan weight at the default cell: SRCKF minus RB
+    under the scan weight, and scan minus single-feature for each filter."""
+    lines = _header(["weighting"])
+    summ = {v: data.summaries(*focus_cell(data), v) for v in ("rb", "srckf", *WEIGHTING_VARIANTS)}
+    for v in ("rb", "srckf", *WEIGHTING_VARIANTS):
+        lines.append("| " + " | ".join([VARIANTS[v][2].replace("_", "-"), LABELS[v], str(len(summ[v])),
+                                        *_means(summ[v])]) + " |")
+    for a, b, what in (("srckf_scan", "rb_scan", "SRCKF minus RB (scan weight)"),
+                       ("rb_scan", "rb", "RB: scan minus single-feature"),
+                       ("srckf_scan", "srckf", "SRCKF: scan minus single-feature")):
+        pairs = len(set(summ[a]) & set(summ[b]))
+        lines.append("| " + " | ".join(["", what, f"{pairs} pairs", *_diffs(summ[a], summ[b])]) + " |")
     return "\n".join(lines)
 
 
@@ -228,7 +248,7 @@ def _block_jobs(plan: list[Job]) -> dict[str, set[Job]]:
 
 
 def coverage(data: Data) -> str:
-    """``440 of 440 planned jobs present`` (or a partial count per block, in bold), off-plan and skipped files."""
+    """``480 of 480 planned jobs present`` (or a partial count per block, in bold), off-plan and skipped files."""
     present, total = len(data.jobs), len(data.planned)
     if data.complete:
         text = f"All {total} planned jobs present."
@@ -267,7 +287,8 @@ def _band(ax, t, values, label, color, scale=1.0, style="-"):
         ax.fill_between(t, mean - half, mean + half, color=color, alpha=0.2, lw=0)
 
 
-COLORS = {"rb": "tab:blue", "srckf": "tab:red"}
+COLORS = {"rb": "tab:blue", "srckf": "tab:red", "rb_scan": "tab:blue", "srckf_scan": "tab:red"}
+STYLES = {"rb_scan": "--", "srckf_scan": "--"}  # the weighting block's variants: dashed
 
 
 def _plots(data: Data, figures: Path) -> list[Path]:
@@ -284,10 +305,11 @@ def _plots(data: Data, figures: Path) -> list[Path]:
         for ax, (key, ylabel, scale) in zip(axes, [("position_error", "position error (m)", 1.0),
                                                    ("heading_error", "|heading error| (deg)", 180 / math.pi),
                                                    ("ospa", "OSPA (m, c = 5, p = 1)", 1.0)]):
-            for v in ("rb", "srckf"):
+            for v in ("rb", "srckf", *WEIGHTING_VARIANTS):
                 s = _series(data, v, key)
                 if s:
-                    _band(ax, s[0], np.abs(s[1]), f"{LABELS[v]} ({len(s[1])} seeds)", COLORS[v], scale)
+                    _band(ax, s[0], np.abs(s[1]), f"{LABELS[v]} ({len(s[1])} seeds)", COLORS[v], scale,
+                          STYLES.get(v, "-"))
             ax.set_xlabel("time (s)")
             ax.set_ylabel(ylabel)
             ax.grid(alpha=0.3)
@@ -412,6 +434,11 @@ def write(results_dir: str | Path = RESULTS_DIR, on_error: OnError | None = None
         f"## Ablation: transform x pose spread (clutter {c:g} / scan, P_D {pd:g}, {n} particles)", "",
         "RB-PHD-SLAM is `ekf` + `none`, SRCKF-PHD-SLAM `srckf` + `predictive`; the two others separate the "
         "paper's two changes.", "", ablation_table(data), "",
+        f"## Particle weight: single-feature vs scan (clutter {c:g} / scan, P_D {pd:g}, {n} particles)", "",
+        "Everywhere else the particles are weighted by the single-feature strategy of Mullane et al. (the set "
+        "likelihood of the scan evaluated at one chosen map feature, the issue's choice); the scan weight is the "
+        "PHD predictive likelihood of the whole scan (the single-cluster PHD weighting of Lee, Clark and Salvi and "
+        "of Swain and Clark).", "", weighting_table(data), "",
     ]
     names = {p.name for p in figures}
     if FIGURES[0] in names:
