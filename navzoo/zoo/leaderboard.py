@@ -7,7 +7,7 @@ Writes, from ``results/<suite>/*.json``, ``results/attitude_*.json`` and
   rliable's stratified-bootstrap 95 % intervals, failure rates, a plot each in
   ``results/plots/``) for the canonical rows (``<paper>/<row>``) and the classical baselines;
 * ``results/tables/nav_risk.md``, ``quad.md``, ``attitude.md``, ``slam.md``: one table file per paper
-  (``slam.md`` and ``results/figures/slam_*.png`` from ``results/slam/runs/*.npz``, the job files
+  (``slam.md`` and ``results/figures/slam_*.png`` from ``results/slam/jobs/*.npz``, the job files
   of ``navzoo slam-benchmark``, when there are any; ``LEADERBOARD.md`` gets its headline line;
   ``nav_slam.md`` from the three ``nav_slam`` result files of ``tables.nav_slam``, when all exist);
 * ``results/performance.md``: the throughput tables of ``benchmarks/``;
@@ -111,7 +111,7 @@ def _performance(results_dir: Path) -> Path | None:
     return write_table(out, "\n".join(parts))
 
 
-HEADLINES = ("nav_risk", "quad", "attitude", "slam")
+HEADLINES = ("nav_risk", "quad", "attitude", "slam", "nav_slam")
 
 
 def _once(warn_with=warn):
@@ -190,8 +190,8 @@ def _write_leaderboard(results_dir: Path, reps: int, workers: int, on_error: OnE
     bar.update()
     bar.set_description("leaderboard: slam table")
     table_notes: dict[str, str] = {}
-    if (results_dir / "slam" / "runs").is_dir():
-        data = slam.load(results_dir / "slam" / "runs", on_error=on_error)
+    if (results_dir / "slam" / "jobs").is_dir():
+        data = slam.load(results_dir / "slam" / "jobs", on_error=on_error)
         if data.jobs or data.off_plan:  # a folder of files outside the plan shows as "0 of the planned jobs present"
             written.append(slam.write(results_dir, data=data))
             headlines["slam"] = slam.headline(data=data)
@@ -200,6 +200,7 @@ def _write_leaderboard(results_dir: Path, reps: int, workers: int, on_error: OnE
     if nav_runs is not None:
         written.append(nav_slam.write(results_dir, nav_runs))
         table_notes["nav_slam"] = nav_slam.headline_line(nav_runs)
+        headlines["nav_slam"] = nav_slam.headline(nav_runs)
     bar.update()
     bar.set_description("leaderboard: LEADERBOARD.md, performance.md")
     lines += ["## Paper tables", ""] + [f"- [{p.stem}](tables/{p.name})" + (f": {table_notes[p.stem]}" if p.stem in

@@ -47,7 +47,7 @@ resolution; the per-step arrays are stored every ``STRIDE`` = 2 steps (float16 f
 counts and timings, float32 for the pose), which keeps a job file near 10 kB and the 480 files
 near 5 MB.
 
-Files: ``results/slam/runs/<cell>__<variant>__seed<k>.npz`` (``job_path``), a compressed npz with
+Files: ``results/slam/jobs/<cell>__<variant>__seed<k>.npz`` (``job_path``), a compressed npz with
 the arrays and a ``meta`` JSON string (the job's settings, ``Job.settings``: its fields, the
 transform, the pose spread and, for a weighting other than single-feature, ``weighting``; the
 summary, the metric parameters and the ``provenance``, ``navzoo.zoo.provenance``), written
@@ -110,7 +110,7 @@ DEFAULT_CELL = (10.0, 0.95, 50)  # (clutter rate, P_D, particles): the particle,
 OSPA_C, OSPA_P, GOSPA_ALPHA = 5.0, 1.0, 2.0
 STRIDE = 2  # per-step arrays are stored every STRIDE steps (the summary uses every step)
 FORMAT = 1  # job-file format version
-RUNS_DIR = RESULTS_DIR / "slam" / "runs"
+RUNS_DIR = RESULTS_DIR / "slam" / "jobs"
 QUICK_DIR = RESULTS_DIR / "slam" / "quick"
 QUICK_SEEDS, QUICK_STEPS = 2, 40
 

@@ -52,6 +52,8 @@ def test_paired_drop_and_table_rows(three):
     out = nav_slam.write(three, runs)
     assert out.name == "nav_slam.md" and "**all cells**" in out.read_text()
     assert (three / "figures" / nav_slam.FIGURE).stat().st_size > 1000
+    block = nav_slam.headline(runs).splitlines()
+    assert block[0] == line + "." and block[-1].startswith("| **all cells** | 8 | 0.750 | 0.500 | 0.125")
 
 
 def test_episodes_pair_by_seed_only_where_every_mode_has_them(three):

@@ -213,6 +213,10 @@ def test_table_gives_the_known_paired_difference(tmp_path):
     assert table.coverage(data).startswith("All 80 planned jobs present.")
     head = table.headline(data=data)
     assert expected in head
+    # the generated outcome: SRCKF lower in every cell on position; heading and OSPA identical
+    words = table.outcome(data)
+    assert "position RMSE: SRCKF-PHD-SLAM lower in 8, higher in 0, not distinguishable in 0" in words
+    assert "OSPA: SRCKF-PHD-SLAM lower in 0, higher in 0, not distinguishable in 8" in words
 
 
 def test_partial_set_says_so(tmp_path):
@@ -252,7 +256,7 @@ def test_leaderboard_includes_the_slam_table(tmp_path):
     shutil.copy(Path(__file__).resolve().parents[2] / "results" / "nav_paper" / "dwa__seed0.json",
                 results / "nav_paper")
     plan = sb.plan_jobs(seeds=2, steps=6)
-    _synthetic(results / "slam" / "runs", plan[:10], lambda job: {})  # a partial set of the *full* plan's files
+    _synthetic(results / "slam" / "jobs", plan[:10], lambda job: {})  # a partial set of the *full* plan's files
     paths, headlines = write_leaderboard(results, reps=20, progress=False, workers=1)
     assert results / "tables" / "slam.md" in paths
     assert "**Partial: 0 of 480" in (results / "tables" / "slam.md").read_text()  # 6-step files: not the plan

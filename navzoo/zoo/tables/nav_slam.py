@@ -27,7 +27,8 @@ from navzoo.zoo.results import RESULTS_DIR, OnError, load_checked
 from navzoo.zoo.tables.output import save_figure, write_table
 from navzoo.zoo.tables.slam import paired_interval
 
-__all__ = ["MODES", "SUITE", "TARGET_DROP", "FIGURE", "load", "pairs", "table", "headline_line", "plot", "write"]
+__all__ = ["MODES", "SUITE", "TARGET_DROP", "FIGURE", "load", "pairs", "table", "headline", "headline_line", "plot",
+           "write"]
 
 SUITE = "nav_slam"
 MODES = ("true", "slam", "odometry")
@@ -119,6 +120,12 @@ def table(runs: dict[str, dict]) -> str:
     lines += [_row(c, pairs(runs, c)) for c in cells]
     lines.append(_row("**all cells**", pairs(runs)))
     return "\n".join(lines)
+
+
+def headline(runs: dict[str, dict]) -> str:
+    """The README block: the headline sentence and the pooled row of the table."""
+    rows = table(runs).splitlines()
+    return headline_line(runs) + ".\n\n" + "\n".join(rows[:2] + rows[-1:])
 
 
 def headline_line(runs: dict[str, dict]) -> str:

@@ -1,6 +1,6 @@
 """The SLAM tables of paper 002: SRCKF-PHD-SLAM vs RB-PHD-SLAM, from the Monte-Carlo job files.
 
-Data: ``results/slam/runs/*.npz``, one file per job, written by ``navzoo slam-benchmark``
+Data: ``results/slam/jobs/*.npz``, one file per job, written by ``navzoo slam-benchmark``
 (``navzoo.zoo.slam_benchmark``, which documents the design, the seeds and the metrics).
 Written by ``navzoo leaderboard``: ``results/tables/slam.md`` and three figures in
 ``results/figures/`` (``slam_error_vs_time.png``, ``slam_count_vs_time.png``,
@@ -224,6 +224,48 @@ def ablation_table(data: Data) -> str:
     return "\n".join(lines)
 
 
+def _verdicts(data: Data, pairs_of: list[tuple[tuple, str, str]], key: str) -> tuple[int, int, int]:
+    """(first better, second better, undecided) over paired comparisons ``(cell, a, b)`` of ``key``:
+    "better" when the 95 % interval of ``a - b`` lies below (``a`` better) or above 0."""
+    counts = [0, 0, 0]
+    for cell, a, b in pairs_of:
+        sa, sb = data.summaries(*cell, a), data.summaries(*cell, b)
+        seeds = sorted(set(sa) & set(sb))
+        _, low, high, n = paired_interval([sa[i][key] for i in seeds], [sb[i][key] for i in seeds])
+        if n < 2:
+            continue
+        counts[0 if high < 0 else 1 if low > 0 else 2] += 1
+    return tuple(counts)
+
+
+def outcome(data: Data) -> str:
+    """The outcome in words, generated from the same paired intervals as the tables."""
+    grid = [((c, pd, GRID_PARTICLES), "srckf", "rb") for pd, c in _grid_cells(data)]
+    parts = []
+    for key, what in (("position_rmse", "position RMSE"), ("heading_rmse_deg", "heading RMSE"),
+                      ("mean_ospa", "OSPA")):
+        better, worse, undecided = _verdicts(data, grid, key)
+        parts.append(f"{what}: SRCKF-PHD-SLAM lower in {better}, higher in {worse}, not distinguishable in "
+                     f"{undecided}")
+    text = (f"**Outcome** (generated): over the {len(grid)} clutter x P_D cells, by the 95 % interval of the paired "
+            f"difference, " + "; ".join(parts) + ".")
+    cell = focus_cell(data)
+    for a, b, what in (("srckf_none", "rb", "the cubature alone"),
+                       ("ekf_predictive", "rb", "the pose spread alone"),
+                       ("rb_scan", "rb", "RB with the scan weight"),
+                       ("srckf_scan", "srckf", "SRCKF with the scan weight")):
+        sa, sb = data.summaries(*cell, a), data.summaries(*cell, b)
+        seeds = sorted(set(sa) & set(sb))
+        if len(seeds) < 2:
+            continue
+        mean, low, high, n = paired_interval([sa[i]["position_rmse"] for i in seeds],
+                                             [sb[i]["position_rmse"] for i in seeds])
+        verdict = "lower than" if high < 0 else "higher than" if low > 0 else "not distinguishable from"
+        text += (f" At the default cell, {what} gives a position RMSE {verdict} {LABELS[b]}'s "
+                 f"({mean:+.2f} m [{low:+.2f}, {high:+.2f}], {n} pairs).")
+    return text
+
+
 def weighting_table(data: Data) -> str:
     """RB and SRCKF with the single-feature and the scan weight at the default cell: SRCKF minus RB
     under the scan weight, and scan minus single-feature for each filter."""
@@ -373,7 +415,7 @@ def headline(results_dir: str | Path = RESULTS_DIR, on_error: OnError | None = N
              ) -> str | None:
     """Coverage and, per grid cell, position RMSE and OSPA of both filters with the paired difference;
     None without job files."""
-    data = data or load(Path(results_dir) / "slam" / "runs", on_error=on_error)
+    data = data or load(Path(results_dir) / "slam" / "jobs", on_error=on_error)
     if not data.jobs and not data.off_plan:
         return None
     lines = [coverage(data), "", "| clutter / scan | P_D | pairs | RB pos RMSE | SRCKF pos RMSE | SRCKF minus RB | "
@@ -402,11 +444,11 @@ def headline_line(data: Data) -> str:
 def write(results_dir: str | Path = RESULTS_DIR, on_error: OnError | None = None, runs_dir: str | Path | None = None,
           plan: list[Job] | None = None, plots: bool = True, data: Data | None = None) -> Path | None:
     """``<results_dir>/tables/slam.md`` and the figures from ``runs_dir`` (default
-    ``<results_dir>/slam/runs``; a folder holding only files outside the plan gives a page that says
+    ``<results_dir>/slam/jobs``; a folder holding only files outside the plan gives a page that says
     0 of the plan's jobs are present); None when there is no usable job file and ``on_error`` is given
     (without it, ``ValueError``). ``data``: the files already loaded (``load``)."""
     results_dir = Path(results_dir)
-    runs_dir = Path(runs_dir) if runs_dir is not None else results_dir / "slam" / "runs"
+    runs_dir = Path(runs_dir) if runs_dir is not None else results_dir / "slam" / "jobs"
     data = data if data is not None else load(runs_dir, plan, on_error)
     if not data.jobs and not data.off_plan:
         if on_error is not None:
@@ -428,7 +470,8 @@ def write(results_dir: str | Path = RESULTS_DIR, on_error: OnError | None = None
         "the mean over its seeds. The \"minus RB\" rows: the mean paired difference over the seeds both filters "
         "have, with its 95 % Student-t interval (absolute count errors for the count column); bold when the "
         "interval excludes 0; negative favours the first-named filter. Built by `navzoo leaderboard` from "
-        "`results/slam/runs/*.npz`.", "",
+        "`results/slam/jobs/*.npz`.", "",
+        outcome(data), "",
         "## Clutter and detection probability (50 particles)", "", grid_table(data), "",
         f"## Particle count (clutter {c:g} / scan, P_D {pd:g})", "", particle_table(data), "",
         f"## Ablation: transform x pose spread (clutter {c:g} / scan, P_D {pd:g}, {n} particles)", "",
@@ -457,10 +500,10 @@ def main(argv: list[str] | None = None) -> int:
 
     p = argparse.ArgumentParser(prog="python -m navzoo.zoo.tables.slam", description=main.__doc__)
     p.add_argument("--results", default=str(RESULTS_DIR), help="results folder (default: results)")
-    p.add_argument("--runs", default=None, help="job files (default: <results>/slam/runs)")
+    p.add_argument("--runs", default=None, help="job files (default: <results>/slam/jobs)")
     args = p.parse_args(argv)
     try:
-        data = load(Path(args.runs) if args.runs else Path(args.results) / "slam" / "runs")
+        data = load(Path(args.runs) if args.runs else Path(args.results) / "slam" / "jobs")
         path = write(args.results, runs_dir=args.runs, data=data)
     except ValueError as exc:
         raise SystemExit(f"navzoo.zoo.tables.slam: {exc}") from None
