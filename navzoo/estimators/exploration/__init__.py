@@ -1,0 +1,22 @@
+"""Exploration planners on an occupancy grid (paper 003, issue 57): frontier search (explore_lite's
+rules) and the pure-pursuit follower the planners share.
+
+No gymnasium and no ``navzoo.envs``: the planners read a tri-state grid and a pose.
+"""
+
+from .follower import PurePursuit, Twist
+from .frontier import (
+    FREE,
+    OCCUPIED,
+    UNKNOWN,
+    Frontier,
+    FrontierGoal,
+    FrontierPlanner,
+    frontier_clusters,
+    frontier_mask,
+    grid_distances,
+    traversable,
+)
+
+__all__ = ["FREE", "OCCUPIED", "UNKNOWN", "Frontier", "FrontierGoal", "FrontierPlanner", "PurePursuit", "Twist",
+           "frontier_clusters", "frontier_mask", "grid_distances", "traversable"]
