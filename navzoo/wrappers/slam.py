@@ -140,17 +140,7 @@ def oracle_scan(pose, poles, visible, sensor: RangeBearingSensor, rng: np.random
     the poles detected: each visible pole with probability ``p_d``, Gaussian range / bearing
     noise (a negative range reflected, the bearing wrapped), then Poisson clutter uniform in
     ``[0, max_range] x [-fov/2, fov/2]``; rows shuffled (``RangeBearingSensor.measure``'s model)."""
-    visible = np.asarray(visible, dtype=bool)
-    detected = visible & (rng.random(len(visible)) < sensor.p_d)
-    rb = range_bearing(np.asarray(pose, dtype=np.float64)[None, :], np.asarray(poles, dtype=np.float64)[detected])
-    z = rb + rng.standard_normal(rb.shape) * np.array([sensor.sigma_r, sensor.sigma_b])
-    z[:, 0] = np.abs(z[:, 0])
-    z[:, 1] = wrap_angle(z[:, 1])
-    n_clutter = int(rng.poisson(sensor.clutter_rate))
-    clutter = np.column_stack([rng.uniform(0.0, sensor.max_range, n_clutter),
-                               rng.uniform(-0.5 * sensor.fov, 0.5 * sensor.fov, n_clutter)])
-    scan = np.concatenate([z, clutter], axis=0)
-    return scan[rng.permutation(len(scan))], detected
+    return sensor.measure_visible(pose, poles, visible, rng)
 
 
 def laser_blobs(ranges, offsets, laser_range: float, pole_radius: float, jump: float = BLOB_JUMP,

@@ -114,16 +114,28 @@ class RangeBearingSensor:
             raise ValueError(f"measure takes one pose (3,) and landmarks (L, 2), got {pose.shape} and "
                              f"{landmarks.shape}")
         rb = range_bearing(pose[None, :], landmarks)
-        seen = self._bearing_in_view(rb[:, 1]) & (rb[:, 0] <= self.max_range)
-        seen &= rng.random(len(landmarks)) < self.p_d
-        z = rb[seen] + rng.standard_normal((int(seen.sum()), 2)) * np.array([self.sigma_r, self.sigma_b])
+        in_view = self._bearing_in_view(rb[:, 1]) & (rb[:, 0] <= self.max_range)
+        return self.measure_visible(pose, landmarks, in_view, rng)[0]
+
+    def measure_visible(self, pose, landmarks, visible, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """``measure``'s model for landmarks whose visibility the caller decides (e.g. with
+        occlusion): ``(scan (M, 2), detected (L,))``, each ``visible`` landmark detected with
+        probability ``p_d``; the same random draws, in the same order, as ``measure``."""
+        pose = np.asarray(pose, dtype=np.float64)
+        landmarks = np.asarray(landmarks, dtype=np.float64).reshape(-1, 2)
+        visible = np.asarray(visible, dtype=bool)
+        if visible.shape != (len(landmarks),):
+            raise ValueError(f"visible must have shape ({len(landmarks)},), got {visible.shape}")
+        detected = visible & (rng.random(len(landmarks)) < self.p_d)
+        rb = range_bearing(pose[None, :], landmarks[detected])
+        z = rb + rng.standard_normal(rb.shape) * np.array([self.sigma_r, self.sigma_b])
         z[:, 0] = np.abs(z[:, 0])
         z[:, 1] = wrap_angle(z[:, 1])
         n_clutter = int(rng.poisson(self.clutter_rate))
         clutter = np.column_stack([rng.uniform(0.0, self.max_range, n_clutter),
                                    rng.uniform(-0.5 * self.fov, 0.5 * self.fov, n_clutter)])
         scan = np.concatenate([z, clutter], axis=0)
-        return scan[rng.permutation(len(scan))]
+        return scan[rng.permutation(len(scan))], detected
 
 
 @dataclass(frozen=True)

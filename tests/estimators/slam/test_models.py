@@ -127,3 +127,23 @@ def test_invalid_odometry_values_raise_naming_the_field(key):
         OdometryModel(**{key: -0.1})
     with pytest.raises(ValueError, match=key):
         OdometryModel(**{key: float("inf")})
+
+
+def test_measure_visible_is_measure_with_the_callers_visibility():
+    sensor = RangeBearingSensor(clutter_rate=3.0)
+    rng = np.random.default_rng(7)
+    landmarks = rng.uniform(-40.0, 40.0, (50, 2))
+    pose = np.array([1.0, -2.0, 0.5])
+    in_view = sensor.in_view(pose, landmarks)
+    for seed in range(5):
+        a = sensor.measure(pose, landmarks, np.random.default_rng(seed))
+        b, detected = sensor.measure_visible(pose, landmarks, in_view, np.random.default_rng(seed))
+        np.testing.assert_array_equal(a, b)
+        assert not (detected & ~in_view).any()
+    hidden = np.zeros(50, dtype=bool)
+    scan, detected = sensor.measure_visible(pose, landmarks, hidden, np.random.default_rng(0))
+    draws = np.random.default_rng(0)
+    draws.random(50)  # the detection draws come first, then the clutter count
+    assert not detected.any() and len(scan) == int(draws.poisson(3.0))
+    with pytest.raises(ValueError, match="visible must have shape \\(50,\\)"):
+        sensor.measure_visible(pose, landmarks, hidden[:3], np.random.default_rng(0))
