@@ -1,4 +1,5 @@
-"""The sections of ``benchmarks/throughput.py``: ``env``, ``estimators``, ``training``, ``slam`` (in that order).
+"""The sections of ``benchmarks/throughput.py``: ``env``, ``estimators``, ``training``, ``slam``, ``explore``
+(in that order).
 
 Each section module has ``TITLE``, ``DEFAULTS`` and ``QUICK`` (its settings), ``tasks(settings)``
 (the names of its measurements, for the progress bar) and ``run(settings, bar)``, which returns
@@ -6,9 +7,9 @@ Each section module has ``TITLE``, ``DEFAULTS`` and ``QUICK`` (its settings), ``
 bodies ``throughput.py --child KIND PARAMS`` runs. ``common`` has the rows, reports and children.
 """
 
-from . import env, estimators, slam, training
+from . import env, estimators, explore, slam, training
 
-SECTIONS = {"env": env, "estimators": estimators, "training": training, "slam": slam}
+SECTIONS = {"env": env, "estimators": estimators, "training": training, "slam": slam, "explore": explore}
 CHILDREN = {**env.CHILDREN, **training.CHILDREN}
 
 __all__ = ["SECTIONS", "CHILDREN"]

@@ -23,9 +23,15 @@ __all__ = ["bounded", "choice", "flag", "build_config", "validate_fields", "chec
            "describe"]
 
 
-def bounded(default: Any, low: float, high: float, doc: str) -> Any:
-    """A numeric field (or tuple of numbers) whose every element must lie in [low, high]."""
-    return dataclasses.field(default=default, metadata={"range": (low, high), "doc": doc})
+def bounded(default: Any, low: float, high: float, doc: str, lengths: tuple[int, int] | None = None) -> Any:
+    """A numeric field (or tuple of numbers) whose every element must lie in [low, high].
+
+    A tuple field has the default's length, or any length in ``lengths`` = (min, max) when given.
+    """
+    meta = {"range": (low, high), "doc": doc}
+    if lengths is not None:
+        meta["lengths"] = tuple(lengths)
+    return dataclasses.field(default=default, metadata=meta)
 
 
 def choice(default: str, options: Sequence[str], doc: str) -> Any:
@@ -68,10 +74,10 @@ def validate_fields(config: Any) -> None:
             low, high = meta["range"]
             default = f.default
             if isinstance(default, tuple):
-                if not isinstance(value, Sequence) or isinstance(value, str) or len(value) != len(default):
-                    raise ValueError(
-                        f"{f.name}={value!r} must be a sequence of {len(default)} numbers in [{low}, {high}]"
-                    )
+                n_min, n_max = meta.get("lengths", (len(default), len(default)))
+                if not isinstance(value, Sequence) or isinstance(value, str) or not n_min <= len(value) <= n_max:
+                    count = f"{n_min}" if n_min == n_max else f"{n_min} to {n_max}"
+                    raise ValueError(f"{f.name}={value!r} must be a sequence of {count} numbers in [{low}, {high}]")
                 kind = type(default[0])
                 value = tuple(_check_number(f.name, v, kind, low, high) for v in value)
             else:

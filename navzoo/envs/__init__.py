@@ -19,6 +19,7 @@ _ENVS = [
     ),
     ("QuadDepthAvoid-v1", _QUAD, None, {}),
     ("GravityFromImage-v0", "navzoo.envs.gravity.env:GravityFromImageEnv", None, {}),
+    ("ExploreRooms-v0", "navzoo.envs.explore.env:ExploreRoomsEnv", None, {}),
 ]
 
 #: Superseded versions, still registered because keywords of the current class reproduce them

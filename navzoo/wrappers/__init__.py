@@ -1,6 +1,6 @@
 """Gymnasium wrappers: risk perception (collision probability), path selection (passability),
-attitude estimate (EKF fusion), SLAM pose (goal slots from PHD-SLAM), same-step autoreset; and
-applying wrapper specs from configs.
+attitude estimate (EKF fusion), exploration map (occupancy grid), SLAM pose (goal slots from
+PHD-SLAM), same-step autoreset; and applying wrapper specs from configs.
 
 A wrapper spec is a mapping ``{"_target_": "navzoo.wrappers.CollisionProbability", **kwargs}``
 (the form of ``zoo_configs/wrappers/*.yaml``). ``apply_wrappers`` wraps a single env with
@@ -15,11 +15,13 @@ from collections.abc import Mapping, Sequence
 
 from navzoo.wrappers.attitude import AttitudeEstimate
 from navzoo.wrappers.autoreset import SameStepAutoreset
+from navzoo.wrappers.exploration import ExplorationMap
 from navzoo.wrappers.passability import Passability, PassabilityVector
 from navzoo.wrappers.risk import CollisionProbability, CollisionProbabilityVector
 from navzoo.wrappers.slam import SlamPose, SlamPoseVector
 
-__all__ = ["AttitudeEstimate", "CollisionProbability", "CollisionProbabilityVector", "Passability", "PassabilityVector",
+__all__ = ["AttitudeEstimate", "CollisionProbability", "CollisionProbabilityVector", "ExplorationMap", "Passability",
+           "PassabilityVector",
            "SameStepAutoreset", "SlamPose", "SlamPoseVector", "apply_wrappers", "apply_vector_wrappers"]
 
 

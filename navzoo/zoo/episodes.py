@@ -12,6 +12,9 @@ evaluation env gets the keywords of ``EVAL_KWARGS`` for its id (DynamicObstacleN
 unchanged. Under a SLAM pose wrapper (``navzoo.wrappers.SlamPose``: ``info["slam_position_error"]``
 and the rest) a record also holds ``slam_pose_rmse`` (m), ``slam_heading_rmse`` (rad) and
 ``slam_ospa`` over the episode's steps, and ``slam_final_position_error`` (m) at its last step.
+On ExploreRooms (an env whose info has ``coverage``) a record also holds ``EXPLORE_KEYS`` from the
+last info (coverage, areas, time and path to 50 / 90 / 95 %, the coverage curve, map accuracy and
+coverage) and the agent's decision time per step (mean and max of the ``predict`` wall time).
 
 Per cell (``cell_metrics``): the rate of every outcome; mean time to goal and mean path
 length over successful episodes (None without any); mean minimum obstacle distance, mean
@@ -24,6 +27,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import multiprocessing as mp
+import time
 from typing import Any
 
 import gymnasium as gym
@@ -33,12 +37,18 @@ from tqdm import tqdm
 from navzoo.core.angles import wrap_angle
 
 __all__ = ["run_episode", "run_episodes", "cell_metrics", "evaluate_cells", "episode_outcome", "OUTCOMES",
-           "EVAL_KWARGS", "SLAM_KEYS"]
+           "EVAL_KWARGS", "SLAM_KEYS", "EXPLORE_KEYS"]
 
 #: episode outcomes, in the order the info flags are read (success wins over none: they exclude each other)
 OUTCOMES = ("success", "collision", "out_of_bounds", "flipped", "timeout")
 _FLAGS = {"success": "is_success", "collision": "collision", "out_of_bounds": "out_of_bounds",
           "flipped": "flipped", "timeout": "timeout"}
+
+#: per-episode exploration figures, copied from the last info of an env that reports ``coverage``
+#: (ExploreRooms; ``map_accuracy`` / ``map_coverage`` under ``ExplorationMap``), with the agent's
+#: ``decision_time_mean`` / ``decision_time_max`` (wall seconds per ``predict`` call)
+EXPLORE_KEYS = ("coverage", "explored_area", "explorable_area", "time_to", "path_to", "coverage_curve",
+                "map_accuracy", "map_coverage")
 
 #: per-episode SLAM figures, recorded when the env reports ``info["slam_position_error"]``
 SLAM_KEYS = ("slam_pose_rmse", "slam_heading_rmse", "slam_ospa", "slam_final_position_error")
@@ -68,8 +78,13 @@ def run_episode(env, policy, seed: int) -> dict[str, Any]:
     ret, steps, twists, slam = 0.0, 0, [], []
     min_gap, min_depth = _min_of(info.get("min_obstacle_dist"), None), _min_of(info.get("min_depth"), None)
     done = False
+    explore = "coverage" in info
+    predict_times = []
     while not done:
+        t0 = time.perf_counter() if explore else 0.0
         action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
+        if explore:
+            predict_times.append(time.perf_counter() - t0)
         start = np.zeros((1,), dtype=bool)
         obs, reward, terminated, truncated, info = env.step(action)
         ret += float(reward)
@@ -93,6 +108,10 @@ def run_episode(env, policy, seed: int) -> dict[str, Any]:
         "min_obstacle_dist": min_gap, "min_depth": min_depth, "jerk": jerk, "angular_jerk": angular_jerk,
         "hit": info.get("hit") or None,
     }
+    if explore:
+        record.update({k: info.get(k) for k in EXPLORE_KEYS})
+        record["decision_time_mean"] = float(np.mean(predict_times)) if predict_times else None
+        record["decision_time_max"] = float(np.max(predict_times)) if predict_times else None
     if slam:
         pos, head, ospa = np.array(slam).T
         head = wrap_angle(head)

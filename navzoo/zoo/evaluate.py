@@ -6,6 +6,7 @@
     navzoo evaluate --run runs/quad/gru_a3c_cl/0 --suite quad_levels --averaged   # GRU-A3C's weight average
     navzoo evaluate --run checkpoints/nav_risk/td3 --suite nav_slam --wrapper slam   # with the SLAM pose
     navzoo evaluate --run checkpoints/nav_risk/td3 --suite nav_slam --wrapper slam:pose_source=odometry
+    navzoo evaluate --agent frontier --suite explore_rooms_small    # frontier, pomdp, random_walk (with ExplorationMap)
 
 ``--wrapper NAME[:KEY=VALUE[,KEY=VALUE...]]`` (repeatable) adds Gymnasium wrappers on top of
 those the agent brings (a run folder's ``wrappers``), outermost last: ``NAME`` is an option of
@@ -37,7 +38,7 @@ from omegaconf import OmegaConf
 from navzoo.agents.sb3 import CheckpointError
 from navzoo.core.atomic import atomic_write_json
 from navzoo.zoo.episodes import cell_metrics, evaluate_cells
-from navzoo.zoo.policies import POLICY_KINDS
+from navzoo.zoo.policies import POLICY_KINDS, default_spec
 from navzoo.zoo.provenance import provenance
 from navzoo.zoo.results import result_path
 from navzoo.zoo.suites import SUITES, get_suite
@@ -169,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
                 raise CheckpointError("--agent a3c needs --checkpoint PATH.pt (or use --run RUN_DIR)")
             spec, name = {"kind": "a3c", "path": args.checkpoint}, Path(args.checkpoint).stem
         elif args.agent:
-            spec, name = {"kind": args.agent}, args.agent
+            spec, name = default_spec(args.agent), args.agent
         else:
             raise SystemExit("navzoo evaluate: give --agent or --run (see --help)")
         if args.averaged:

@@ -6,7 +6,10 @@ the model was trained with, applied to the evaluation env by ``zoo.episodes``),
 ``{"kind": "dwa", "kwargs": {...}}``, ``{"kind": "go_to_goal", "kwargs": {...}}``,
 ``{"kind": "depth_reactive", "kwargs": {...}}`` and ``{"kind": "course_planner", "kwargs": {...}}``
 (QuadDepthAvoid; the planner is privileged: it reads the course map), ``{"kind": "a3c", "path": ...}``
-(a GRU-A3C / A3C ``.pt`` file) and ``{"kind": "random"}``.
+(a GRU-A3C / A3C ``.pt`` file), ``{"kind": "random"}``, and the ExploreRooms explorers
+``{"kind": "frontier" | "pomdp" | "random_walk", "kwargs": {...}, "env_wrappers": EXPLORATION_WRAPPERS}``
+(``navzoo.agents.explorers``; they read the map of ``navzoo.wrappers.ExplorationMap``, which
+``default_spec`` adds).
 Every built policy has SB3's ``predict(obs, state, episode_start, deterministic)`` call.
 """
 
@@ -24,12 +27,16 @@ from navzoo.agents.classical import (
     DynamicWindowApproach,
     GapFollowingGoToGoal,
 )
+from navzoo.agents.explorers import EXPLORER_KINDS, make_explorer
 from navzoo.agents.sb3 import CheckpointError, load_model
 from navzoo.core.atomic import verify_checksum
 
-__all__ = ["make_policy", "POLICY_KINDS"]
+__all__ = ["make_policy", "POLICY_KINDS", "EXPLORATION_WRAPPERS", "default_spec"]
 
-POLICY_KINDS = ("sb3", "a3c", "dwa", "go_to_goal", "depth_reactive", "course_planner", "random")
+POLICY_KINDS = ("sb3", "a3c", "dwa", "go_to_goal", "depth_reactive", "course_planner", "random", *EXPLORER_KINDS)
+
+#: the wrapper the explorer kinds imply (they read its map)
+EXPLORATION_WRAPPERS = [{"_target_": "navzoo.wrappers.ExplorationMap"}]
 
 
 class RandomPolicy:
@@ -73,6 +80,13 @@ class _NoEnv:
         pass
 
 
+def default_spec(kind: str) -> dict:
+    """The spec of a built-in agent kind with what it implies (the explorers: ``ExplorationMap``)."""
+    if kind in EXPLORER_KINDS:
+        return {"kind": kind, "env_wrappers": [dict(w) for w in EXPLORATION_WRAPPERS]}
+    return {"kind": kind}
+
+
 def make_policy(spec: dict, env):
     """Build the policy described by ``spec`` for ``env`` (spaces are checked for SB3 models)."""
     kind = spec.get("kind")
@@ -80,6 +94,8 @@ def make_policy(spec: dict, env):
         raise ValueError(f"unknown agent kind {kind!r}; choose one of {list(POLICY_KINDS)}")
     if kind == "random":
         return RandomPolicy(env.action_space, spec.get("seed", 0))
+    if kind in EXPLORER_KINDS:
+        return make_explorer(kind, env, **spec.get("kwargs", {}))
     if kind == "dwa":
         return DynamicWindowApproach.from_env(env, **spec.get("kwargs", {}))
     if kind == "go_to_goal":

@@ -21,6 +21,11 @@ of ``nav_paper`` (the same blocks from 1,000,000, so also disjoint from training
 poles change the worlds those seeds draw. Evaluate an agent on it with and without the SLAM
 pose (``navzoo evaluate --run R --suite nav_slam --wrapper slam``); ``nav_slam_small`` has 10.
 
+``explore_rooms``: ExploreRooms-v0 on three layouts, cells ``rooms_10m`` (a 10 m x 10 m grid of
+rooms), ``rooms_15m`` (15 m x 15 m) and ``office_20m`` (a 20 m x 10 m corridor with rooms), 20
+episodes each; the layout is drawn from the episode seed, so every agent meets the same maps.
+``explore_rooms_small`` has 5. Explorers were tuned on seeds from 2,000,000 only.
+
 ``quad_levels``: QuadDepthAvoid-v1 at each curriculum level 1-4 (cells ``level_<k>``),
 100 episodes each, with the env's movers at level 4 (``movers=True`` pinned, so a policy
 trained without them still meets them); ``quad_levels_small`` has 10.
@@ -37,7 +42,8 @@ import numpy as np
 
 from navzoo.core.seeding import SUITE_CELL_SEEDS, SUITE_SEED_BASE
 
-__all__ = ["Cell", "Suite", "SUITES", "get_suite", "EVAL_SEED_BASE", "NAV_TEST_WORLD", "NAV_SLAM_POLES"]
+__all__ = ["Cell", "Suite", "SUITES", "get_suite", "EVAL_SEED_BASE", "NAV_TEST_WORLD", "NAV_SLAM_POLES",
+           "EXPLORE_MAX_STEPS"]
 
 EVAL_SEED_BASE = SUITE_SEED_BASE  # the first reset seed of the test suites
 
@@ -72,6 +78,10 @@ class Suite:
 NAV_TEST_WORLD = {"obstacle_speed_jitter": 0.0, "obstacle_motion": "linear"}
 
 
+#: time limits (steps of 0.1 s) of the explore cells rooms_10m, rooms_15m, office_20m (ours: about four
+#: times the frontier explorer's time to 95 % on tuning seeds >= 2,000,000)
+EXPLORE_MAX_STEPS = (3000, 6000, 8000)
+
 #: poles of the ``nav_slam`` cells (the SLAM landmarks), pinned with their radius
 NAV_SLAM_POLES = {"num_poles": 12, "pole_radius": 0.05}
 
@@ -85,6 +95,12 @@ def _nav_cells(extra: dict | None = None) -> tuple:
     return tuple(cells)
 
 
+def _explore_cells() -> tuple:
+    return (Cell("rooms_10m", {"layout": "rooms", "size": (10.0, 10.0), "max_steps": EXPLORE_MAX_STEPS[0]}),
+            Cell("rooms_15m", {"layout": "rooms", "size": (15.0, 15.0), "max_steps": EXPLORE_MAX_STEPS[1]}),
+            Cell("office_20m", {"layout": "office", "size": (20.0, 10.0), "max_steps": EXPLORE_MAX_STEPS[2]}))
+
+
 def _quad_cells(movers: bool = True) -> tuple:
     return tuple(Cell(f"level_{k}", {"level": k, "movers": movers}) for k in (1, 2, 3, 4))
 
@@ -96,6 +112,8 @@ SUITES = {
     "nav_slam_small": Suite("nav_slam_small", "DynamicObstacleNav-v0", _nav_cells(NAV_SLAM_POLES), episodes=10),
     "quad_levels": Suite("quad_levels", "QuadDepthAvoid-v1", _quad_cells(), episodes=100),
     "quad_levels_small": Suite("quad_levels_small", "QuadDepthAvoid-v1", _quad_cells(), episodes=10),
+    "explore_rooms": Suite("explore_rooms", "ExploreRooms-v0", _explore_cells(), episodes=20),
+    "explore_rooms_small": Suite("explore_rooms_small", "ExploreRooms-v0", _explore_cells(), episodes=5),
     "quad_levels_static": Suite("quad_levels_static", "QuadDepthAvoid-v1", _quad_cells(movers=False), episodes=100),
 }
 

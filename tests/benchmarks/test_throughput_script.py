@@ -9,9 +9,10 @@ import pytest
 
 from ..zoo_helpers import load_script
 
-SECTIONS = ("env", "estimators", "training", "slam")
+SECTIONS = ("env", "estimators", "training", "slam", "explore")
 # each headline figure and the key of the row that must carry a peer (measured, or skipped with a reason)
-HEADLINES = {"env": ("nav_single", "nav_vector_8", "quad_single"), "training": ("td3_1",)}
+HEADLINES = {"env": ("nav_single", "nav_vector_8", "quad_single"), "training": ("td3_1",),
+             "explore": ("cloud_voxel_normals",)}
 ROW_KEYS = {
     "env": {"nav_single", "nav_vector_8", "quad_single", "quad_rss", "gravity_static", "gravity_static_rss",
             "gravity_flight", "gravity_flight_rss"},
@@ -19,6 +20,8 @@ ROW_KEYS = {
                    "ekf_integrator", "cnn_forward", "cnn_predict", "cnn_weights", "dgsphere"},
     "training": {"td3_1", "a3c_1"},
     "slam": {f"{v}_{n}" for v in ("rb_phd_slam", "srckf_phd_slam") for n in (10, 50, 100)},
+    "explore": {"grid_update", "cloud_pipeline", "cloud_pipeline_dec4", "cloud_voxel_normals", "frontier_plan",
+                "pomdp_plan", "explore_env", "explore_env_map"},
 }
 
 

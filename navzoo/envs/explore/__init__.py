@@ -1,5 +1,5 @@
-"""Exploration worlds (issue 57): seeded indoor layouts as wall segments plus a free raster.
+"""Exploration worlds (issue 57): ExploreRooms-v0 on seeded indoor layouts.
 
 ``layouts`` holds the generator (``rooms``, ``office``, ``open``) and ``Layout``, which also
-loads user maps. The ``ExploreRooms-v0`` env built on them is not registered yet.
+loads user maps; ``sensors`` the depth wedges and the seen raster; ``env`` the Gymnasium env.
 """

@@ -1,5 +1,6 @@
 """Exploration planners on an occupancy grid (paper 003, issue 57): frontier search (explore_lite's
-rules) and the pure-pursuit follower the planners share.
+rules), the POMDP partial-map-simulation planner (``pomdp``) and the pure-pursuit follower the
+planners share.
 
 No gymnasium and no ``navzoo.envs``: the planners read a tri-state grid and a pose.
 """
@@ -17,6 +18,8 @@ from .frontier import (
     grid_distances,
     traversable,
 )
+from .pomdp import DepthWedges, PartialMapSimulation, PomdpDecision, Rollout
 
 __all__ = ["FREE", "OCCUPIED", "UNKNOWN", "Frontier", "FrontierGoal", "FrontierPlanner", "PurePursuit", "Twist",
-           "frontier_clusters", "frontier_mask", "grid_distances", "traversable"]
+           "frontier_clusters", "frontier_mask", "grid_distances", "traversable",
+           "DepthWedges", "PartialMapSimulation", "PomdpDecision", "Rollout"]

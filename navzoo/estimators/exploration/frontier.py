@@ -9,7 +9,8 @@ resolution``. What this module computes, each step vectorised over the grid:
   when their size, cells x resolution in metres (explore_lite's measure), is at least
   ``min_frontier_size`` = 0.75 m (explore_lite's default ``min_frontier_size``);
 * ``traversable``: free cells farther than the robot radius from every occupied cell (the
-  inflated free space; unknown cells are not traversable), by ``distance_transform_edt``;
+  inflated free space; unknown cells are not traversable unless ``allow_unknown``, navfn's
+  option), by ``distance_transform_edt``;
 * ``grid_distances``: path lengths in metres from the robot's cell over the traversable
   cells, 8-connected (steps of 1 and sqrt 2 cells; a diagonal step needs both cells beside it
   traversable, so no path cuts a corner), by a numba Dijkstra with a binary heap;
@@ -21,6 +22,10 @@ resolution``. What this module computes, each step vectorised over the grid:
   blacklisted; its goal is that traversable cell, the path length is the grid path to it,
   and its path the cells from the robot to it.
   ``None`` when no reachable frontier is left (exploration done, no exception).
+  ``target="centroid"`` (explore_lite's goal point, the frontier's centroid): the goal is the
+  reachable cell nearest the centroid instead, the cost uses the path to it, and a frontier is
+  skipped when that goal lies within ``blacklist_radius`` of a blacklisted goal (explore_lite's
+  ``goalOnBlacklist``).
 
 A goal is blacklisted by the caller (after 30 s without progress, a planning failure, or an
 arrival that does not clear the frontier: the explorer's rules, not this module's); a
@@ -45,6 +50,7 @@ __all__ = ["FREE", "UNKNOWN", "OCCUPIED", "Frontier", "FrontierGoal", "FrontierP
 
 FREE, UNKNOWN, OCCUPIED = 0, -1, 1
 _SQRT2 = math.sqrt(2.0)
+TARGETS = ("nearest", "centroid")
 _STEPS = np.array([(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)], dtype=np.int64)
 
 
@@ -96,17 +102,21 @@ def frontier_clusters(grid, resolution: float, min_frontier_size: float = 0.75) 
     return sorted(out, key=lambda f: -f.size)
 
 
-def traversable(grid, resolution: float, robot_radius: float) -> np.ndarray:
-    """Free cells whose centre is farther than ``robot_radius`` from every occupied cell's centre."""
+def traversable(grid, resolution: float, robot_radius: float, allow_unknown: bool = False) -> np.ndarray:
+    """Free cells whose centre is farther than ``robot_radius`` from every occupied cell's centre.
+
+    ``allow_unknown``: unknown cells count as free too (navfn's ``allow_unknown``, the ROS
+    default under explore_lite's move_base), so a path may cross space not yet observed."""
     _positive(resolution, "resolution")
     if not (isinstance(robot_radius, (int, float)) and robot_radius >= 0.0):
         raise ValueError(f"robot_radius={robot_radius!r} must be a number >= 0")
     g = _tri_state(grid)
     occupied = g == OCCUPIED
+    open_ = g != OCCUPIED if allow_unknown else g == FREE
     if not occupied.any():
-        return g == FREE
+        return open_
     clearance = ndimage.distance_transform_edt(~occupied) * resolution
-    return (g == FREE) & (clearance > robot_radius)
+    return open_ & (clearance > robot_radius)
 
 
 def grid_distances(passable, start, resolution: float, backend: str = "numba") -> tuple[np.ndarray, np.ndarray]:
@@ -180,6 +190,8 @@ class FrontierPlanner:
     gain_scale: float = 1.0
     min_frontier_size: float = 0.75
     blacklist_radius: float = 0.25  # 5 cells of 0.05 m
+    allow_unknown: bool = False
+    target: str = "nearest"
 
     def __post_init__(self) -> None:
         _positive(self.resolution, "resolution")
@@ -187,6 +199,8 @@ class FrontierPlanner:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0.0:
                 raise ValueError(f"{name}={value!r} must be a number >= 0")
+        if self.target not in TARGETS:
+            raise ValueError(f"target={self.target!r} is not one of {list(TARGETS)}")
         if len(self.origin) != 2 or not all(math.isfinite(float(v)) for v in self.origin):
             raise ValueError(f"origin={self.origin!r} must be two finite numbers")
 
@@ -206,7 +220,7 @@ class FrontierPlanner:
     def plan(self, grid, robot_xy, blacklist=()) -> FrontierGoal | None:
         """The cheapest reachable frontier not near a blacklisted goal, or None when none is left."""
         g = _tri_state(grid)
-        trav = traversable(g, self.resolution, self.robot_radius)
+        trav = traversable(g, self.resolution, self.robot_radius, self.allow_unknown)
         start = self._start(trav, self.cell_of(robot_xy))
         if start is None:
             return None
@@ -226,17 +240,25 @@ class FrontierPlanner:
             via[r0:r1, c0:c1] = np.where(better, flat[r0 + dr:r1 + dr, c0 + dc:c1 + dc], via[r0:r1, c0:c1])
         black = np.array([self.cell_of(b) for b in blacklist], dtype=float).reshape(-1, 2)
         choice, reachable = None, 0
+        if self.target == "centroid":
+            reach_flat = np.flatnonzero(np.isfinite(dist.ravel()))
+            reach_rc = np.column_stack(np.divmod(reach_flat, W)).astype(float)
         for f in frontier_clusters(g, self.resolution, self.min_frontier_size):
             d = best[f.cells[:, 0], f.cells[:, 1]]
             k = int(np.argmin(d))
             if not np.isfinite(d[k]):
                 continue
             reachable += 1
+            if self.target == "centroid":  # the reachable cell nearest the centroid; the blacklist tests that goal
+                goal_flat = int(reach_flat[np.argmin(((reach_rc - f.centroid) ** 2).sum(axis=1))])
+                near = np.array(divmod(goal_flat, W), dtype=float)[None]
+            else:
+                goal_flat = int(via[tuple(f.cells[k])])
+                near = f.cells
             if len(black):
-                gap = np.linalg.norm(f.cells[:, None, :] - black[None, :, :], axis=-1).min() * self.resolution
+                gap = np.linalg.norm(near[:, None, :] - black[None, :, :], axis=-1).min() * self.resolution
                 if gap <= self.blacklist_radius:
                     continue
-            goal_flat = int(via[tuple(f.cells[k])])
             length = float(dist.flat[goal_flat])  # the path the robot drives, to the cell next to the frontier
             cost = self.potential_scale * length - self.gain_scale * f.size
             if choice is None or cost < choice[0]:

@@ -122,6 +122,21 @@ def test_hand_checked_supercovers(backend):
     assert _cells(grid, (-5 * S, -S), (-S, -3 * S), backend) == set()
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_interior_and_border_walks_equal_the_exact_test(backend):
+    """The kernel walks a segment a cell clear of the border without bounds checks, others with them:
+    lattice segments (corners, grid-line runs) of both kinds against the exact oracle."""
+    rng, grid, S = np.random.default_rng(7), _exact_grid(), SCALE
+    lo, hi = np.array([S, S]), np.array([(COLS - 1) * S - 1, (ROWS - 1) * S - 1])
+    for i in range(400):
+        step = S // 2 if i % 2 else 1  # half-cell lattice (corners, runs) or anywhere
+        a = rng.integers(lo // step, hi // step + 1) * step
+        b = np.clip(a + rng.integers(-6 * S // step, 6 * S // step + 1, size=2) * step, lo, hi)
+        assert _cells(grid, a, b, backend) == _oracle(a, b), (a, b)  # interior
+        a[i % 2] = rng.integers(0, S // step) * step  # within a cell of the left / bottom border
+        assert _cells(grid, a, b, backend) == _oracle(a, b), (a, b)
+
+
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.skipif(not HAVE_NUMBA, reason="needs numba")
 def test_numba_equals_numpy_on_random_scans(seed):

@@ -1,5 +1,6 @@
 """Point-cloud mapping pipeline against independent oracles (OpenCV's projection, dict grouping,
-closed-form plane and sphere normals, a hand-labelled scene)."""
+closed-form plane and sphere normals, a hand-labelled scene), every test on both backends, and the
+numba backend against the numpy reference (and its grid neighbours against scipy's k-d tree)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,8 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from navzoo.core.pinhole import camera_matrix, pixel_rays
+from navzoo.core.raycast import HAVE_NUMBA
+from navzoo.estimators.mapping import pointcloud
 from navzoo.estimators.mapping.pointcloud import (
     GROUND,
     IGNORED,
@@ -23,6 +26,16 @@ from navzoo.estimators.mapping.pointcloud import (
     voxel_downsample,
 )
 
+BACKENDS = ["numpy", pytest.param("numba", marks=pytest.mark.skipif(not HAVE_NUMBA, reason="needs numba"))]
+_WITH_BACKEND = (depth_to_points, voxel_downsample, estimate_normals, depths_to_cells)
+
+
+@pytest.fixture(autouse=True, params=BACKENDS)
+def backend(request, monkeypatch):
+    """Every test of this module runs with each backend as the functions' default."""
+    for fn in _WITH_BACKEND:
+        monkeypatch.setitem(fn.__kwdefaults__, "backend", request.param)
+    return request.param
 
 def _camera_to_world(mount, pose):
     """Camera body -> world by scipy's intrinsic ZY Euler angles (an oracle independent of the module)."""
@@ -98,6 +111,7 @@ def test_bad_depth_gives_no_points_and_is_counted():
      dict(camera=np.eye(2)), dict(camera=190.0), dict(min_range=3.0, max_range=2.0)],
 )
 def test_depth_to_points_rejects_bad_arguments(kwargs):
+    kwargs = dict(kwargs)  # the parameter is shared by both backends' runs
     args = dict(depth=np.ones((4, 4)), camera=57.0, mount=(0, 0, 0.3, 0, 0), pose=None)
     ranges = {k: kwargs.pop(k) for k in ("decimation", "min_range", "max_range") if k in kwargs}
     args.update(kwargs)
@@ -272,3 +286,64 @@ def test_depths_to_cells_sees_a_wall_and_the_floor():
     cols = out.cells.obstacle[:, 1]
     assert len(cols) > 0 and np.all((cols == 99) | (cols == 100))  # x = 2.0 -> col (2 + 3) / 0.05
     assert len(out.cells.ground) > 100
+
+
+def _clouds():
+    rng = np.random.default_rng(9)
+    plane = np.c_[rng.uniform(size=(2000, 2)), 0.001 * rng.normal(size=2000)]
+    pts, _, _ = _scene()
+    return {"plane": plane, "scene": voxel_downsample(pts, 0.05, backend="numpy"),
+            "cube": rng.uniform(size=(3000, 3)), "heavy tails": rng.normal(size=(3000, 3)) ** 3,
+            "line and coincident": np.concatenate([np.outer(np.linspace(0, 1, 30), [1.0, 2.0, 3.0]),
+                                                   np.full((25, 3), 7.0), plane[:300] + 100.0]),
+            "two clusters": np.concatenate([rng.normal(0, 0.01, (1500, 3)), rng.normal(50, 0.01, (1500, 3))])}
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="needs numba")
+def test_grid_neighbours_are_the_kdtree_neighbours():
+    used = set()
+    for name, cloud in _clouds().items():
+        p = np.ascontiguousarray(cloud)
+        dist, ref = cKDTree(p).query(p, k=20)
+        got = pointcloud._knn_grid(p, 20)
+        if got is None:  # clustered: estimate_normals falls back to the k-d tree
+            used.add("fallback")
+            continue
+        used.add("grid")
+        mine = np.sort(np.linalg.norm(p[got] - p[:, None], axis=2), axis=1)
+        np.testing.assert_array_equal(mine, dist, err_msg=name)  # the same k distances, so the same neighbours
+        untied = np.all(np.diff(dist, axis=1) > 0, axis=1)
+        np.testing.assert_array_equal(np.sort(got[untied], 1), np.sort(ref[untied], 1), err_msg=name)
+    assert used == {"grid", "fallback"}
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="needs numba")
+def test_numba_backend_equals_the_numpy_reference():
+    rng = np.random.default_rng(10)
+    depth = rng.uniform(0.2, 6.0, size=(48, 64))
+    depth[rng.random(depth.shape) < 0.1] = np.nan
+    depth[rng.random(depth.shape) < 0.05] = -np.inf
+    depth[rng.random(depth.shape) < 0.05] = 0.0
+    for dec in (1, 3):
+        a, ca, ua = depth_to_points(depth, 57.0, (0.1, 0.0, 0.3, 0.2, 0.3), (1.0, 2.0, 0.5), decimation=dec,
+                                    return_pixels=True, backend="numpy")
+        b, cb, ub = depth_to_points(depth, 57.0, (0.1, 0.0, 0.3, 0.2, 0.3), (1.0, 2.0, 0.5), decimation=dec,
+                                    return_pixels=True, backend="numba")
+        assert ca == cb and np.array_equal(ua, ub)
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+    for name, cloud in _clouds().items():
+        for voxel in (0.05, 1e-3):  # the dense box (numba) and np.unique
+            va, na = voxel_downsample(cloud, voxel, return_counts=True, backend="numpy")
+            vb, nb = voxel_downsample(cloud, voxel, return_counts=True, backend="numba")
+            assert np.array_equal(va, vb) and np.array_equal(na, nb), name  # the same floats
+        (na, va), (nb, vb) = (estimate_normals(cloud, 20, (0.0, 0.0, 2.0), backend=b) for b in ("numpy", "numba"))
+        np.testing.assert_array_equal(va, vb, err_msg=name)
+        assert np.all(nb[~vb] == 0) and np.all(np.isfinite(nb))
+        np.testing.assert_allclose(np.linalg.norm(nb[vb], axis=1), 1.0, err_msg=name)
+        if name in ("plane", "scene"):  # well-defined normals: the closed form is the LAPACK one
+            assert _angles_deg(na[va], nb[vb]).max() < 1e-4, name
+            assert np.all(np.einsum("ij,ij->i", na, nb) >= 0), name
+    for fn, args in ((voxel_downsample, (np.empty((0, 3)),)), (estimate_normals, (np.empty((0, 3)),)),
+                     (depth_to_points, (np.empty((0, 0)), 57.0, (0, 0, 0.3, 0, 0)))):
+        with pytest.raises(ValueError, match="backend"):
+            fn(*args, backend="cuda")
