@@ -70,6 +70,7 @@ nav:
       - DynamicObstacleNav-v0: envs/dynamic_obstacle_nav.md
       - QuadDepthAvoid-v1: envs/quad_depth_avoid.md
       - GravityFromImage-v0: envs/gravity_from_image.md
+      - ExploreRooms-v0: envs/explore_rooms.md
   - Agents:
       - SB3 (TD3, SAC, PPO, ...): agents/sb3.md
       - GRU-A3C and A3C: agents/a3c.md
@@ -81,6 +82,7 @@ nav:
       - Quadrotor GRU-A3C (quad_gru_a3c): papers/quad_gru_a3c.md
       - Attitude from images and LiDAR (attitude): papers/attitude.md
       - SRCKF-PHD-SLAM vs RB-PHD-SLAM (phd_slam): papers/phd_slam.md
+      - Autonomous exploration with a POMDP planner (exploration): papers/exploration.md
       - Roadmap (exploration): papers/roadmap.md
   - Leaderboard: leaderboard.md
   - Performance: performance.md

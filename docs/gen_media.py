@@ -1,13 +1,15 @@
 """Render one short GIF per navzoo env id into docs/assets/envs/<id>.gif (README and docs show them).
 
-    .venv/bin/python docs/gen_media.py            # all three ids
+    .venv/bin/python docs/gen_media.py            # every id
     .venv/bin/python docs/gen_media.py --ids DynamicObstacleNav-v0
 
 Each clip is a few dozen ``render_mode="rgb_array"`` frames of one seeded episode, driven by a
 simple scripted controller (the classical baselines of the zoo) so the motion means something:
 the gap-following go-to-goal controller on the nav env, the depth-reactive controller on the
-quad env, and the true gravity label as the action on the gravity env (whose frames are
-independent poses). Every file must stay under 1 MB; the script fails when one does not.
+quad env, the true gravity label as the action on the gravity env (whose frames are
+independent poses), and the frontier explorer on ExploreRooms-v0 (under ``ExplorationMap``,
+one frame every few steps so the clip shows the explored area growing). Every file must stay
+under 1 MB; the script fails when one does not.
 """
 
 from __future__ import annotations
@@ -81,11 +83,36 @@ def _gravity_frames(n: int) -> list[np.ndarray]:
     return frames
 
 
+def _explore_frames(n: int, every: int = 6) -> list[np.ndarray]:
+    """The frontier explorer on a seeded 10 m x 10 m rooms layout, one frame every ``every`` steps
+    (rendered by the inner env: ``ExplorationMap`` passes ``render`` through), until the episode ends."""
+    from navzoo.agents.explorers import FrontierExplorer
+    from navzoo.wrappers import ExplorationMap
+
+    env = ExplorationMap(gym.make("ExploreRooms-v0", render_mode="rgb_array", render_size=240))
+    agent = FrontierExplorer.from_env(env)
+    obs, _ = env.reset(seed=1)
+    frames, start, step = [env.render()], True, 0
+    while len(frames) < n:
+        action, _ = agent.predict(obs, episode_start=np.array([start]))
+        start = False
+        obs, _, terminated, truncated, _ = env.step(action)
+        step += 1
+        if step % every == 0 or terminated or truncated:
+            frames.append(env.render())
+        if terminated or truncated:
+            frames.extend([frames[-1]] * min(5, n - len(frames)))  # hold the explored map for half a second
+            break
+    env.close()
+    return frames
+
+
 #: id -> (frame maker, number of frames, frames per second)
 CLIPS = {
     "DynamicObstacleNav-v0": (_nav_frames, 60, 10.0),
     "QuadDepthAvoid-v1": (_quad_frames, 40, 10.0),
     "GravityFromImage-v0": (_gravity_frames, 12, 2.0),
+    "ExploreRooms-v0": (_explore_frames, 80, 10.0),
 }
 
 

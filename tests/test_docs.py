@@ -91,7 +91,7 @@ def test_link_scanner_sees_links_images_and_skips_code(tmp_path: Path):
 
 
 ENV_PAGES = {"DynamicObstacleNav-v0": "dynamic_obstacle_nav", "QuadDepthAvoid-v1": "quad_depth_avoid",
-             "GravityFromImage-v0": "gravity_from_image"}
+             "GravityFromImage-v0": "gravity_from_image", "ExploreRooms-v0": "explore_rooms"}
 
 
 @pytest.mark.parametrize("env_id", sorted(ENV_PAGES))

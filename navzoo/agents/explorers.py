@@ -107,6 +107,7 @@ class _Explorer:
     def _reset(self) -> None:
         self.t = 0.0
         self.done = False
+        self.decision_times = []
         if hasattr(self, "_suspect"):
             self._suspect[:] = False
         self._spun = 0.0 if self.spin else 2 * math.pi
@@ -146,7 +147,8 @@ class _Explorer:
 
     def _would_touch(self, log_odds, pose, v: float, w: float, horizon: float = 0.5, gap: float = 0.03) -> bool:
         """True when the arc of (v, w) over ``horizon`` s brings the disc within ``gap`` of an occupied
-        cell (a safety check on the local window of the map)."""
+        cell (a safety check on the local window of the map; the caller adds the time the robot needs
+        to brake from its executed speed, ``v / a_max``, to the horizon)."""
         radius = float(self.spec["robot_radius"]) + gap
         reach = v * horizon + radius + self._res
         res, (x0, y0) = self._res, self._origin
@@ -186,7 +188,8 @@ class _Explorer:
             v, w = 0.0, 0.0
         else:
             v, w = self._twist(observation, pose)
-            if v > 0.0 and (self._front_blocked or self._would_touch(observation["map"], pose, v, w)):
+            coast = float(np.asarray(observation["velocity"], dtype=float)[0]) / float(self.spec.get("a_max", 1.0))
+            if v > 0.0 and (self._front_blocked or self._would_touch(observation["map"], pose, v, w, 0.5 + coast)):
                 # a wall nearer than the sensor sees, or a known wall on the next half second's arc: turn instead
                 v = 0.0
                 w = w if abs(w) > 0.1 * self.w_max else self.w_max

@@ -35,7 +35,9 @@ some cell of the ground-truth raster in its 3 x 3 neighbourhood has the same sta
 of the ground truth are thickened by half a cell, ``Layout.raster``); the margin outside the box
 counts as wall in the ground truth, so a known free cell there is wrong.
 
-Bad input: a NaN / inf odometry pose raises ``ValueError``; NaN / inf ranges count as blind.
+Bad input: a NaN / inf odometry pose raises ``ValueError``; NaN / inf ranges count as blind; a
+scan with no usable beam (all blind, or all without a return and ``clear_no_return`` off) changes
+nothing and is counted in ``info["map_scans_skipped"]``.
 """
 
 from __future__ import annotations
@@ -141,12 +143,16 @@ class ExplorationMap(gym.Wrapper):
         return {"origin": self.map_origin, "resolution": c.resolution, "shape": self.grid.shape,
                 "mount_yaws": tuple(math.radians(y) for y in c.mount_yaws), "fov": math.radians(c.fov),
                 "n_beams": c.n_beams, "min_range": c.min_range, "max_range": c.max_range,
-                "robot_radius": c.robot_radius, "v_max": c.v_max, "w_max": c.w_max, "dt": c.dt}
+                "robot_radius": c.robot_radius, "v_max": c.v_max, "w_max": c.w_max, "a_max": c.a_max, "dt": c.dt}
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)
         self.grid.log_odds = np.zeros(self.grid.shape)
         truth = self.env.unwrapped.ground_truth()
+        size, box = truth["layout"].size, self.cfg.size
+        if size[0] > box[0] + 1e-9 or size[1] > box[1] + 1e-9:
+            raise ValueError(f"ExplorationMap: the layout's size {size} exceeds the env's size={box}, which fixes "
+                             "the map; make the env with size= at least the layout's")
         m = self.margin_cells
         free = np.zeros(self.grid.shape, dtype=bool)
         expl = np.zeros(self.grid.shape, dtype=bool)
@@ -158,6 +164,7 @@ class ExplorationMap(gym.Wrapper):
         self._n_explorable = max(1, int(np.count_nonzero(expl)))
         self._steps = 0
         self._off_grid = 0
+        self._skipped = 0
         self._integrate(obs)
         return self._observation(obs), self._info(info, last=False)
 
@@ -191,6 +198,7 @@ class ExplorationMap(gym.Wrapper):
         no_return = ~ok & (r >= cfg.max_range - 1e-9)
         use = ok | (no_return & self.clear_no_return)
         if not use.any():
+            self._skipped += 1
             return
         world = self.beam_angles + pose[2]
         r = np.where(ok, r + self.hit_depth, r)
@@ -217,6 +225,7 @@ class ExplorationMap(gym.Wrapper):
         info = dict(info)
         info["map_coverage"] = float(np.count_nonzero((L != 0.0) & self._explorable)) / self._n_explorable
         info["map_beams_off_grid"] = self._off_grid
+        info["map_scans_skipped"] = self._skipped
         if last or (self.accuracy_every and self._steps % self.accuracy_every == 0):
             tri = np.where(L > 0.0, 1, np.where(L < 0.0, 0, -1))
             info["map_accuracy"] = map_accuracy(tri, self._truth_free)

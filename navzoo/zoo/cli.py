@@ -24,6 +24,8 @@ COMMANDS = {
     "dataset": ("navzoo.zoo.dataset", "write a GravityFromImage-v0 frame dataset to disk"),
     "slam-benchmark": ("navzoo.zoo.slam_benchmark",
                        "run the SLAM Monte-Carlo benchmark of paper 002 (resumable; --quick for a smoke test)"),
+    "explore-maps": ("navzoo.zoo.explore_maps",
+                     "replay explore_rooms episodes and store their final maps for the leaderboard's map figure"),
 }
 _HYDRA_APPS = {"train"}
 EXPERIMENTS = Path("experiments")  # a checkout's lab notebook, relative to where navzoo runs

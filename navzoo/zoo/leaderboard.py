@@ -9,7 +9,9 @@ Writes, from ``results/<suite>/*.json``, ``results/attitude_*.json`` and
 * ``results/tables/nav_risk.md``, ``quad.md``, ``attitude.md``, ``slam.md``: one table file per paper
   (``slam.md`` and ``results/figures/slam_*.png`` from ``results/slam/jobs/*.npz``, the job files
   of ``navzoo slam-benchmark``, when there are any; ``LEADERBOARD.md`` gets its headline line;
-  ``nav_slam.md`` from the three ``nav_slam`` result files of ``tables.nav_slam``, when all exist);
+  ``nav_slam.md`` from the three ``nav_slam`` result files of ``tables.nav_slam``, when all exist;
+  ``explore_rooms.md`` and ``results/figures/explore_coverage.png`` from the three ``explore_rooms``
+  result files of ``tables.explore`` (frontier, pomdp, random_walk), when all exist);
 * ``results/performance.md``: the throughput tables of ``benchmarks/``;
 * with ``--readme README.md``: the headline table blocks of the README, between
   ``<!-- navzoo:table NAME -->`` and ``<!-- /navzoo:table -->``.
@@ -42,7 +44,7 @@ from pathlib import Path
 
 from navzoo.core.atomic import atomic_write_text
 from navzoo.zoo.results import AVERAGED_SUFFIX, RESULTS_DIR, OnError, SkippedFiles, warn
-from navzoo.zoo.tables import attitude, nav_slam, quad, slam
+from navzoo.zoo.tables import attitude, explore, nav_slam, quad, slam
 from navzoo.zoo.tables.output import write_table
 from navzoo.zoo.tables.suites import aggregate, load_results, plot_suite, row_notes, suite_section
 
@@ -111,7 +113,7 @@ def _performance(results_dir: Path) -> Path | None:
     return write_table(out, "\n".join(parts))
 
 
-HEADLINES = ("nav_risk", "quad", "attitude", "slam", "nav_slam")
+HEADLINES = ("nav_risk", "quad", "attitude", "slam", "nav_slam", "explore")
 
 
 def _once(warn_with=warn):
@@ -201,6 +203,11 @@ def _write_leaderboard(results_dir: Path, reps: int, workers: int, on_error: OnE
         written.append(nav_slam.write(results_dir, nav_runs))
         table_notes["nav_slam"] = nav_slam.headline_line(nav_runs)
         headlines["nav_slam"] = nav_slam.headline(nav_runs)
+    explore_runs = explore.load(results_dir, on_error=on_error)
+    if explore_runs is not None:
+        written.append(explore.write(results_dir, explore_runs))
+        table_notes["explore_rooms"] = explore.headline_line(explore_runs)
+        headlines["explore"] = explore.headline(explore_runs)
     bar.update()
     bar.set_description("leaderboard: LEADERBOARD.md, performance.md")
     lines += ["## Paper tables", ""] + [f"- [{p.stem}](tables/{p.name})" + (f": {table_notes[p.stem]}" if p.stem in

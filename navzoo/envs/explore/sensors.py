@@ -10,11 +10,13 @@ the mount offsets). A beam reads the distance to the first wall along it:
 * otherwise ``valid`` True and the range is the distance, plus N(0, sigma^2) noise when
   ``range_noise`` > 0, clipped to [min_range, max_range].
 
-``seen_polygons`` gives the ground-truth footprint of one scan: per wedge the annular sector
-between ``min_range`` and each beam's visible extent (its true range, or ``max_range`` for no
-return; nothing along a blind beam), as a polygon through the beam ends.
-``SeenRaster`` fills those polygons into a boolean raster (``cv2.fillPoly`` on the polygon's
-bounding box, cell centres inside are seen) and counts the newly seen cells of a mask.
+``seen_polygons`` gives the ground-truth footprint of one scan: per wedge the fan from the sensor
+to each beam's visible end (its true range, or ``max_range`` for no return: the light crossed
+that space, blind zone included; nothing along a blind beam, whose wall the sensor cannot
+measure), as a polygon through the origin and the beam ends. ``SeenRaster`` fills those polygons
+into a boolean raster (a numba scanline fill of the cells whose centres lie inside, written here
+because OpenCV's ``fillPoly`` also takes every cell its outline touches, about half a cell
+beyond each edge) and counts the newly seen cells of a mask.
 """
 
 from __future__ import annotations
@@ -25,9 +27,8 @@ import numpy as np
 
 from navzoo.core.raycast import cast_rays
 
-__all__ = ["beam_angles", "cast_wedges", "seen_polygons", "SeenRaster"]
+__all__ = ["beam_angles", "cast_wedges", "seen_polygons", "fill_polygon", "SeenRaster"]
 
-_SHIFT = 4  # fixed-point bits of cv2.fillPoly's vertices (1/16 cell)
 
 
 def beam_angles(mount_yaws_deg, fov_deg: float, n_beams: int) -> np.ndarray:
@@ -63,21 +64,65 @@ _NO_DISCS = np.zeros((1, 0, 3))
 
 
 def seen_polygons(pose, angles, true, min_range: float) -> list[np.ndarray]:
-    """One polygon (2 n, 2) per wedge in world metres: the outer beam ends, then the inner arc back.
+    """One polygon (n + 1, 2) per wedge in world metres: the origin, then each beam's visible end.
 
-    A blind beam (true range < ``min_range``) contributes its inner point twice, so the
-    polygon has no area along it.
+    A beam's visible end is its true range (``max_range`` without a return); a blind beam (true
+    range < ``min_range``: a wall the sensor cannot measure) sees nothing, so its end is the origin.
     """
     x, y, theta = pose
     world = angles + theta
-    reach = np.maximum(true, min_range)
-    cos, sin = np.cos(world), np.sin(world)
-    out = []
-    for k in range(angles.shape[0]):
-        outer = np.stack([x + reach[k] * cos[k], y + reach[k] * sin[k]], -1)
-        inner = np.stack([x + min_range * cos[k], y + min_range * sin[k]], -1)[::-1]
-        out.append(np.concatenate([outer, inner]))
-    return out
+    reach = np.where(true < min_range, 0.0, true)
+    ends = np.stack([x + reach * np.cos(world), y + reach * np.sin(world)], -1)
+    origin = np.array([[x, y]])
+    return [np.concatenate([origin, ends[k]]) for k in range(angles.shape[0])]
+
+
+def fill_polygon(vertices, seen, mask) -> int:
+    """Mark the cells whose centres lie inside ``vertices`` (P, 2), in cell units (cell [i, j]'s centre
+    at (j, i)), in ``seen``; returns how many of them were new and in ``mask``.
+
+    Even-odd rule on each row of cell centres with half-open crossings (an edge counts for
+    ``y0 <= y < y1``), columns filled for ``xa <= j < xb`` between crossing pairs, so a centre exactly
+    on an edge belongs to one of the two polygons sharing it.
+    """
+    v = np.ascontiguousarray(vertices, dtype=np.float64)
+    return int(_fill(v[:, 0].copy(), v[:, 1].copy(), seen, mask)) if len(v) >= 3 else 0
+
+
+def _fill_python(px, py, seen, mask):
+    H, W = seen.shape
+    n = len(px)
+    i0 = max(int(math.ceil(py.min())), 0)
+    i1 = min(int(math.floor(py.max())), H - 1)
+    new = 0
+    xs = np.empty(n)
+    for i in range(i0, i1 + 1):
+        y = float(i)
+        m = 0
+        for k in range(n):
+            x0, y0 = px[k], py[k]
+            x1, y1 = px[(k + 1) % n], py[(k + 1) % n]
+            if (y0 <= y < y1) or (y1 <= y < y0):
+                xs[m] = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+                m += 1
+        cross = np.sort(xs[:m])
+        for a in range(0, m - 1, 2):
+            j0 = max(int(math.ceil(cross[a])), 0)
+            j1 = min(int(math.ceil(cross[a + 1])), W)
+            for j in range(j0, j1):
+                if not seen[i, j]:
+                    seen[i, j] = True
+                    if mask[i, j]:
+                        new += 1
+    return new
+
+
+try:
+    import numba
+
+    _fill = numba.njit(cache=False)(_fill_python)
+except ImportError:  # pragma: no cover - numba is a dependency
+    _fill = _fill_python
 
 
 class SeenRaster:
@@ -91,26 +136,9 @@ class SeenRaster:
         self.seen[:] = False
 
     def add(self, polygons, mask) -> int:
-        """Mark the cells inside ``polygons`` seen; returns how many cells of ``mask`` were new."""
-        import cv2  # OpenCV is a dependency; imported here to keep module import light
-
-        H, W = self.seen.shape
+        """Mark the cells whose centres lie inside ``polygons``; returns how many cells of ``mask`` were new."""
         new = 0
         for poly in polygons:
-            # vertices in cell units with the centre convention: centre (j + 0.5) r -> pixel j
-            pts = poly / self.resolution - 0.5
-            lo = np.floor(pts.min(axis=0)).astype(int)
-            hi = np.ceil(pts.max(axis=0)).astype(int) + 1
-            c0, r0 = max(lo[0], 0), max(lo[1], 0)
-            c1, r1 = min(hi[0], W), min(hi[1], H)
-            if c1 <= c0 or r1 <= r0:
-                continue
-            scratch = np.zeros((r1 - r0, c1 - c0), dtype=np.uint8)
-            fixed = np.round((pts - (c0, r0)) * (1 << _SHIFT)).astype(np.int32)
-            cv2.fillPoly(scratch, [fixed], 1, lineType=cv2.LINE_8, shift=_SHIFT)
-            inside = scratch.view(bool)
-            window = self.seen[r0:r1, c0:c1]
-            fresh = inside & ~window
-            new += int(np.count_nonzero(fresh & mask[r0:r1, c0:c1]))
-            window |= inside
+            # cell units with the centre convention: centre (j + 0.5) r -> j
+            new += fill_polygon(np.asarray(poly) / self.resolution - 0.5, self.seen, mask)
         return new

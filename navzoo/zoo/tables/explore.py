@@ -460,6 +460,31 @@ def _names(suite: str) -> tuple[str, str]:
     return f"{suite}.md", FIGURE if suite == SUITE else f"{suite}_coverage.png"
 
 
+def load_maps(results_dir: str | Path, suite: str = SUITE) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(title, ground truth occupied, map tri-state) of each ``navzoo explore-maps`` file of ``suite``,
+    in agent order then cell and seed order."""
+    from navzoo.zoo.suites import SUITES
+
+    folder = Path(results_dir) / suite / "maps"
+    cells = [c.name for c in SUITES[suite].cells] if suite in SUITES else []
+
+    def order(path: Path):
+        agent, cell, seed = (path.stem.split("__") + ["", "", "0"])[:3]
+        return (_agent_rank(agent), cells.index(cell) if cell in cells else len(cells), cell,
+                int(seed) if seed.isdigit() else 0)
+
+    out = []
+    for path in sorted(folder.glob("*.npz"), key=order):
+        with np.load(path, allow_pickle=False) as z:
+            title = f"{LABELS.get(str(z['agent']), str(z['agent']))}, {z['cell']} seed {int(z['seed'])}"
+            out.append((title, ~z["free"].astype(bool), z["map"]))
+    return out
+
+
+def _agent_rank(agent: str) -> int:
+    return AGENTS.index(agent) if agent in AGENTS else len(AGENTS)
+
+
 def write(results_dir: str | Path = RESULTS_DIR, runs: dict[str, dict] | None = None, suite: str = SUITE,
           on_error: OnError | None = None) -> Path | None:
     """``<results_dir>/tables/<suite>.md`` and its figure, or None when the files are not all there."""
@@ -487,6 +512,12 @@ def write(results_dir: str | Path = RESULTS_DIR, runs: dict[str, dict] | None = 
         provenance_line(runs), "",
     ]
     plot_curves(runs, results_dir / "figures" / png)
+    maps = load_maps(results_dir, suite)
+    if maps:
+        name = f"{suite.replace('explore_rooms', 'explore')}_maps.png"
+        plot_maps(maps, results_dir / "figures" / name)
+        lines[-2:-2] = [f"![final maps next to the ground truth (navzoo explore-maps: the first seed of each cell)]"
+                        f"(../figures/{name})", ""]
     dirty = [LABELS.get(a, a) for a in runs if is_dirty(runs[a])]
     if dirty:
         lines += [f"{DIRTY} made from a git tree with uncommitted changes: {', '.join(dirty)}", ""]
