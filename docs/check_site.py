@@ -29,8 +29,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 #: the leaderboard, every paper page, and the pages with the env GIFs; others with --pages
 DEFAULT_PAGES = ("leaderboard/", "papers/nav_risk/", "papers/quad_gru_a3c/", "papers/attitude/", "papers/phd_slam/",
-                 "papers/roadmap/",
-                 "", "envs/dynamic_obstacle_nav/", "envs/quad_depth_avoid/", "envs/gravity_from_image/")
+                 "papers/exploration/", "papers/roadmap/",
+                 "", "envs/dynamic_obstacle_nav/", "envs/quad_depth_avoid/", "envs/gravity_from_image/",
+                 "envs/explore_rooms/")
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 

@@ -57,7 +57,7 @@ SPEC_PAGES = {
     "quad_gru_a3c": "papers/quad_gru_a3c.md",
     "attitude": "papers/attitude.md",
     "phd_slam": "papers/phd_slam.md",
-    "exploration": "papers/roadmap.md",
+    "exploration": "papers/exploration.md",
 }
 
 _MARKER = re.compile(r"^[ \t]*<!--\s*(config|docstring|levels|include|tables|plots|experiments):\s*(.*?)\s*-->[ \t]*$",

@@ -49,7 +49,8 @@ def test_pages_exist():
     names = {_rel(p) for p in PAGES}
     for page in ("docs/index.md", "docs/leaderboard.md", "docs/papers/nav_risk.md", "docs/papers/quad_gru_a3c.md",
                  "docs/papers/attitude.md", "docs/papers/roadmap.md", "docs/envs/dynamic_obstacle_nav.md",
-                 "docs/envs/quad_depth_avoid.md", "docs/envs/gravity_from_image.md"):
+                 "docs/envs/quad_depth_avoid.md", "docs/envs/gravity_from_image.md", "docs/papers/exploration.md",
+                 "docs/envs/explore_rooms.md"):
         assert page in names, f"{page} is missing"
 
 

@@ -23,6 +23,12 @@ the world frame (the odometry starts at the true start pose, so a noise-free map
 with the ground truth). Cells a beam reaches off the grid are dropped (counted in
 ``info["map_beams_off_grid"]``).
 
+With ``sensor="rgbd"`` the observation's ``depth`` images go through the point-cloud pipeline
+instead (``estimators.mapping.depths_to_cells``: points through the mounts, 0.05 m voxels,
+k = 20 normals, ground / obstacle by the 45 deg normal angle and the height band, obstacles
+between the minimum obstacle height and the robot height; every ``decimation`` = 2nd pixel):
+obstacle cells get a hit, ground cells are cleared along the ray from the robot.
+
 Reward: ``reward="env"`` (the env's, default), ``"entropy"`` (the drop in the grid's total
 entropy, nats, times ``entropy_weight``) or ``"sum"`` (both).
 
@@ -99,7 +105,7 @@ class ExplorationMap(gym.Wrapper):
     """Adds a log-odds occupancy grid (``map``) built from ExploreRooms' observation (module docstring)."""
 
     def __init__(self, env: gym.Env, beams_per_sensor: int = 640, margin: float = 1.0, clear_no_return: bool = True,
-                 reward: str = "env", entropy_weight: float = 1.0, accuracy_every: int = 0,
+                 reward: str = "env", entropy_weight: float = 1.0, accuracy_every: int = 0, decimation: int = 2,
                  p_hit: float = 0.7, p_miss: float = 0.4, p_min: float = 0.12, p_max: float = 0.97):
         super().__init__(env)
         cfg = getattr(env.unwrapped, "config", None)
@@ -124,6 +130,9 @@ class ExplorationMap(gym.Wrapper):
         self.grid = OccupancyGrid(res, self.map_origin, (ny, nx), p_hit=p_hit, p_miss=p_miss, p_min=p_min,
                                   p_max=p_max)
         self.beams_per_sensor = beams_per_sensor
+        if isinstance(decimation, bool) or not isinstance(decimation, int) or not 1 <= decimation <= 16:
+            raise ValueError(f"decimation={decimation!r} must be an integer in [1, 16]")
+        self.decimation = decimation
         self.hit_depth = 0.5 * res
         self.clear_no_return, self.reward_mode = bool(clear_no_return), reward
         self.entropy_weight, self.accuracy_every = float(entropy_weight), accuracy_every
@@ -188,6 +197,9 @@ class ExplorationMap(gym.Wrapper):
     def _integrate(self, obs) -> None:
         cfg = self.cfg
         pose = self._pose(obs)
+        if "depth" in obs:
+            self._integrate_depth(obs, pose)
+            return
         S = cfg.n_sensors
         ranges = np.asarray(obs["ranges"], dtype=np.float64).reshape(S, cfg.n_beams)
         valid = np.asarray(obs["valid"]).reshape(S, cfg.n_beams).astype(bool)
@@ -205,6 +217,34 @@ class ExplorationMap(gym.Wrapper):
         ends = np.stack([pose[0] + r * np.cos(world), pose[1] + r * np.sin(world)], -1)[use]
         update = self.grid.integrate_scan(pose[:2], ends, ok[use])
         self._off_grid += update.off_grid + update.hits_off_grid
+
+    def _integrate_depth(self, obs, pose) -> None:
+        """rgbd: the point-cloud pipeline (``estimators.mapping.depths_to_cells``) on both depth images;
+        obstacle cells (between the minimum obstacle height and the robot height) are hits, ground cells
+        are freed along the ray from the robot (their own cell included: the ray ends half a cell beyond)."""
+        from navzoo.estimators.mapping import depths_to_cells
+
+        cfg = self.cfg
+        depth = np.asarray(obs["depth"], dtype=np.float64)
+        if not np.isfinite(depth).all():
+            depth = np.where(np.isfinite(depth), depth, 0.0)
+        if not (depth > 0.0).any():
+            self._skipped += 1
+            return
+        cc = depths_to_cells(depth, cfg.fov, self.env.unwrapped.mounts, pose, origin=self.map_origin,
+                             resolution=cfg.resolution, shape=self.grid.shape, decimation=self.decimation,
+                             min_range=cfg.min_range, max_range=cfg.max_range, robot_height=cfg.robot_height)
+        obstacle = self.grid.cell_to_world(cc.cells.obstacle)
+        ground = self.grid.cell_to_world(cc.cells.ground)
+        d = ground - pose[:2]
+        ground = ground + d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-9) * cfg.resolution
+        ends = np.concatenate([obstacle, ground])
+        if not len(ends):
+            self._skipped += 1
+            return
+        hits = np.r_[np.ones(len(obstacle), bool), np.zeros(len(ground), bool)]
+        update = self.grid.integrate_scan(pose[:2], ends, hits)
+        self._off_grid += cc.cells.off_grid + update.off_grid + update.hits_off_grid
 
     def _window_entropy(self, obs) -> float:
         """Total entropy of the cells within ``max_range`` of the pose (the only ones a scan changes)."""

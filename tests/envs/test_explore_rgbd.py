@@ -236,3 +236,34 @@ def test_importing_the_module_does_not_import_pybullet():
     code = "import sys, navzoo.envs.explore.rgbd; print('pybullet' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip().splitlines()[-1] == "False"
+
+
+def test_rgbd_sensor_in_the_env_and_the_map_wrapper():
+    """sensor="rgbd": depth images in the observation, furniture blocks the robot and the ground truth, and
+    ExplorationMap's point-cloud path maps the room (spin on the spot at the start)."""
+    import gymnasium as gym
+
+    import navzoo  # noqa: F401
+    from navzoo.core.geometry import point_segment_distance
+    from navzoo.wrappers import ExplorationMap
+
+    env = ExplorationMap(gym.make("ExploreRooms-v0", sensor="rgbd", max_steps=30))
+    obs, info = env.reset(seed=2_000_003)
+    inner = env.unwrapped
+    assert env.observation_space.contains(obs) and obs["depth"].shape == (2, 120, 160)
+    assert ((obs["depth"] == 0) | ((obs["depth"] >= 0.5) & (obs["depth"] <= 5.0))).all()
+    legs = inner.furniture.collision_segments(0.5)
+    assert len(legs) and len(inner._walls) == len(inner.layout.walls) + len(legs)
+    # no explorable cell centre lies inside a box
+    res = inner.config.resolution
+    ii, jj = np.nonzero(inner.ground_truth()["explorable"])
+    centres = np.stack([(jj + 0.5) * res, (ii + 0.5) * res], -1)
+    for x0, y0, x1, y1 in inner.furniture.boxes:
+        assert not ((centres[:, 0] > x0) & (centres[:, 0] < x1) & (centres[:, 1] > y0) & (centres[:, 1] < y1)).any()
+    for _ in range(30):
+        obs, _, terminated, truncated, info = env.step(np.array([-1.0, 1.0], np.float32))
+        if terminated or truncated:
+            break
+    assert info["map_accuracy"] >= 0.98 and info["map_coverage"] > 0.1
+    assert point_segment_distance(info["robot_pose"][:2], inner._walls).min() > inner.config.robot_radius
+    env.close()

@@ -242,3 +242,13 @@ def test_bad_kwargs_raise(kwargs, match):
 def test_wrapping_another_env_raises():
     with pytest.raises(ValueError, match="ExploreRooms"):
         ExplorationMap(gym.make("DynamicObstacleNav-v0"))
+
+
+def test_a_scan_without_usable_beams_changes_nothing_and_is_counted():
+    """A 0.7 m box around the robot: every wall is nearer than the 0.5 m minimum range, so every beam is blind."""
+    env = wrapped(2.0, 2.0)  # the smallest env box; the user layout is smaller
+    obs, info = env.reset(seed=0, options={"walls": box(0.7, 0.7), "start": (0.35, 0.35, 0.0), "size": (0.7, 0.7)})
+    assert not obs["valid"].any() and (obs["ranges"] == 0).all()
+    assert info["map_scans_skipped"] == 1 and not obs["map"].any()
+    obs, _, _, _, info = env.step(np.array([-1.0, 1.0], np.float32))
+    assert info["map_scans_skipped"] == 2 and not obs["map"].any()

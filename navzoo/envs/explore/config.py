@@ -16,7 +16,7 @@ from navzoo.envs.explore.layouts import KINDS, MAX_SIZE, MIN_SIZE
 
 __all__ = ["ExploreConfig", "SENSORS"]
 
-SENSORS = ("ranges",)
+SENSORS = ("ranges", "rgbd")
 
 
 @dataclass(frozen=True)
@@ -39,7 +39,8 @@ class ExploreConfig:
     odometry_noise: tuple = bounded((0.0, 0.0), 0.0, 1.0,
                                     "odometry noise: (sigma of v as a fraction of v, sigma of w in rad/s) per step")
     # depth wedges (the paper's two Kinects)
-    sensor: str = choice("ranges", SENSORS, "observation of the depth sensors: planar ranges per beam")
+    sensor: str = choice("ranges", SENSORS, "depth sensors: planar ranges per beam, or rgbd: pybullet depth images "
+                                            "of the extruded layout with furniture (the sim extra)")
     mount_yaws: tuple = bounded((0.0, -90.0), -180.0, 180.0, "yaw of each depth sensor in the robot frame (deg)",
                                lengths=(1, 8))
     fov: float = bounded(57.0, 1.0, 180.0, "horizontal field of view of each depth sensor (deg)")
@@ -47,6 +48,13 @@ class ExploreConfig:
     min_range: float = bounded(0.5, 0.0, 10.0, "nearest valid depth (m)")
     max_range: float = bounded(5.0, 0.1, 50.0, "farthest valid depth (m)")
     range_noise: float = bounded(0.0, 0.0, 1.0, "sigma of the range noise (m)")
+    # rgbd rig (sensor="rgbd"; navzoo.envs.explore.rgbd)
+    image_size: tuple = bounded((160, 120), 16, 1920, "(width, height) of each rgbd depth image (px); 640 x 480 the "
+                                                     "Kinect's")
+    mount_heights: tuple = bounded((0.45, 0.35), 0.05, 2.0, "rgbd camera heights (m, ours)", lengths=(1, 8))
+    mount_pitches: tuple = bounded((0.0, 10.0), -60.0, 90.0, "rgbd camera pitches, positive down (deg, ours)",
+                                   lengths=(1, 8))
+    robot_height: float = bounded(0.5, 0.1, 2.0, "robot height (m, ours): rgbd furniture below it blocks the robot")
     # reward (ours: the issue names the terms, not their weights)
     area_reward: float = bounded(1.0, 0.0, 1e4, "reward per m^2 of newly seen explorable area")
     time_cost: float = bounded(0.01, 0.0, 1e3, "cost per control step")
@@ -64,6 +72,9 @@ class ExploreConfig:
             raise ValueError(f"size={self.size!r} must be (width, height) in m")
         if len(self.odometry_noise) != 2:
             raise ValueError(f"odometry_noise={self.odometry_noise!r} must be (v fraction, w rad/s)")
+        if self.sensor == "rgbd" and not len(self.mount_heights) == len(self.mount_pitches) == len(self.mount_yaws):
+            raise ValueError(f"mount_heights={self.mount_heights!r} and mount_pitches={self.mount_pitches!r} need one "
+                             f"value per sensor of mount_yaws={self.mount_yaws!r}")
         if self.min_range >= self.max_range:
             raise ValueError(f"min_range={self.min_range} must be < max_range={self.max_range}")
         if self.size[0] * self.size[1] / self.resolution**2 > 25_000_000:

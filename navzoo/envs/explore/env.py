@@ -66,6 +66,14 @@ class ExploreRoomsEnv(gym.Env):
       integrated from the measured twist, starting at the true start pose;
     * ``velocity``: ``Box((0, -w_max), (v_max, w_max), (2,), float32)``, the executed (v, w).
 
+    ``sensor="rgbd"`` (the ``sim`` extra: pybullet) adds ``depth``: ``Box(0, max_range, (n_sensors,
+    height, width), float32)``, planar depth images of both Kinects (``navzoo.envs.explore.rgbd``:
+    the layout's walls extruded to 2.5 m, a table and a low box per room, cameras at
+    ``mount_heights`` 0.45 / 0.35 m and ``mount_pitches`` 0 / 10 deg, ``image_size`` 160 x 120,
+    intrinsics from ``core.pinhole``), 0 where there is no data (nearer than ``min_range`` or
+    beyond ``max_range``). The furniture's boxes and table legs block the robot (it passes under
+    table tops, at 0.72 m above its ``robot_height`` 0.5 m), the wedges and the ground truth.
+
     Beams of a sensor mounted at yaw psi point at psi + fov ((k + 0.5) / n - 1/2) in the robot
     frame (``navzoo.envs.explore.sensors``). Defaults: yaws 0 and -90 deg (the OCR is ambiguous
     about the second Kinect), 57 deg, 64 beams, 0.5-5 m. ``odometry_noise`` = (sv, sw) perturbs
@@ -131,6 +139,15 @@ class ExploreRoomsEnv(gym.Env):
                                    np.array([cfg.v_max, cfg.w_max], np.float32), (2,), np.float32),
         })
         self.angles = beam_angles(cfg.mount_yaws, cfg.fov, cfg.n_beams)
+        self._rig = self.furniture = self.mounts = None
+        if cfg.sensor == "rgbd":
+            from navzoo.envs.explore.rgbd import kinect_mounts
+
+            self.mounts = kinect_mounts(cfg.mount_yaws, cfg.mount_heights, cfg.mount_pitches)
+            w, h = cfg.image_size
+            self.observation_space = spaces.Dict({
+                **self.observation_space.spaces,
+                "depth": spaces.Box(0.0, cfg.max_range, (cfg.n_sensors, h, w), np.float32)})
         self._closed = False
         self._ready = False
         self.layout: Layout | None = None
@@ -157,10 +174,15 @@ class ExploreRoomsEnv(gym.Env):
         cfg = self.config
         self.layout = self._layout(options)
         res = cfg.resolution
-        self._free = self.layout.raster(res)
-        self._explorable = self.layout.explorable(res)
+        truth = self._furnish() if cfg.sensor == "rgbd" else self.layout
+        self._walls = truth.walls
+        self._free = truth.raster(res)
+        self._explorable = truth.explorable(res)
+        if self.furniture is not None:
+            self._free &= ~self._solid_cells(res)
+            self._explorable &= self._free
         self._n_explorable = int(np.count_nonzero(self._explorable))
-        self._segments = np.ascontiguousarray(self.layout.walls[None], dtype=np.float64)
+        self._segments = np.ascontiguousarray(self._walls[None], dtype=np.float64)
         self._seen = SeenRaster(self._free.shape, res)
         self._n_seen = 0
         self._x, self._y, self._theta = (float(v) for v in self.layout.start)
@@ -205,6 +227,29 @@ class ExploreRoomsEnv(gym.Env):
             layout = Layout(layout.walls, layout.size, layout.start, layout.rooms, layout.kind, cfg.robot_radius)
         return layout
 
+    def _furnish(self) -> Layout:
+        """rgbd: furniture in the layout, the depth rig, and the layout with the furniture's collision edges."""
+        from navzoo.envs.explore.rgbd import DepthRig, furnish
+
+        cfg = self.config
+        self.furniture = furnish(self.layout, self.np_random)
+        if self._rig is not None:
+            self._rig.close()
+        w, h = cfg.image_size
+        self._rig = DepthRig(self.layout, self.furniture, self.mounts, w, h, fov_deg=cfg.fov, far=cfg.max_range)
+        walls = np.vstack([self.layout.walls, self.furniture.collision_segments(cfg.robot_height)])
+        return Layout(walls, self.layout.size, self.layout.start, self.layout.rooms, self.layout.kind,
+                      cfg.robot_radius)
+
+    def _solid_cells(self, res: float) -> np.ndarray:
+        """Cells whose centres lie inside a box or a table leg (not floor the robot can be on)."""
+        ny, nx = self._free.shape
+        xc, yc = (np.arange(nx) + 0.5) * res, (np.arange(ny) + 0.5) * res
+        solid = np.zeros((ny, nx), dtype=bool)
+        for x0, y0, x1, y1 in np.vstack([self.furniture.boxes.reshape(-1, 4), self.furniture.legs().reshape(-1, 4)]):
+            solid[np.ix_((yc >= y0) & (yc <= y1), (xc >= x0) & (xc <= x1))] = True
+        return solid
+
     def step(self, action):
         if not self._ready:
             raise not_ready_error(self, "step", self._closed)
@@ -219,7 +264,7 @@ class ExploreRoomsEnv(gym.Env):
         self._x, self._y, self._theta = x, y, theta
         self._odometry()
         self._steps += 1
-        collision = bool(point_segment_distance(np.array([x, y]), self.layout.walls).min() < cfg.robot_radius)
+        collision = bool(point_segment_distance(np.array([x, y]), self._walls).min() < cfg.robot_radius)
         new = self._observe()
         success = self._n_seen >= cfg.coverage_goal * self._n_explorable
         self._record()
@@ -276,12 +321,17 @@ class ExploreRoomsEnv(gym.Env):
                 self._next_sample += self.config.curve_interval
 
     def _observation(self) -> dict:
+        cfg = self.config
         odom = self._odom.astype(np.float32)
         np.clip(odom[:2], -ODOMETRY_BOUND, ODOMETRY_BOUND, out=odom[:2])
         odom[2] = min(max(odom[2], -np.pi), np.pi)
-        return {"ranges": self._ranges.ravel().astype(np.float32), "valid": self._valid.ravel().astype(np.int8),
-                "odometry": odom,
-                "velocity": np.array([self._v, self._w], dtype=np.float32)}
+        obs = {"ranges": self._ranges.ravel().astype(np.float32), "valid": self._valid.ravel().astype(np.int8),
+               "odometry": odom, "velocity": np.array([self._v, self._w], dtype=np.float32)}
+        if self._rig is not None:
+            depth = self._rig.render(self._pose())
+            depth[(depth < cfg.min_range) | (depth > cfg.max_range)] = 0.0  # the Kinect's blind zone and range
+            obs["depth"] = depth.astype(np.float32)
+        return obs
 
     def _info(self, success: bool, collision: bool, timeout: bool, last: bool = False) -> dict:
         area = self.config.resolution**2
@@ -309,4 +359,7 @@ class ExploreRoomsEnv(gym.Env):
         """Mark the env closed: ``step``, ``reset`` and ``render`` raise from now on; a second close is fine."""
         self._closed = True
         self._ready = False
+        if self._rig is not None:
+            self._rig.close()
+            self._rig = None
         super().close()

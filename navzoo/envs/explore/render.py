@@ -37,7 +37,7 @@ def render_world(env) -> np.ndarray:
     ends = pose[:2] + reach[..., None] * np.stack([np.cos(world), np.sin(world)], -1)
     for end, ok in zip(px(ends).reshape(-1, 2), env._valid.ravel()):
         cv2.line(img, origin, tuple(int(v) for v in end), (230, 120, 120) if ok else (240, 200, 200), 1, aa)
-    for x0, y0, x1, y1 in layout.walls:
+    for x0, y0, x1, y1 in env._walls:  # with the rgbd furniture's edges
         cv2.line(img, tuple(px((x0, y0))), tuple(px((x1, y1))), (30, 30, 30), 2, aa)
     radius = max(2, int(round(cfg.robot_radius * scale)))
     cv2.circle(img, origin, radius, (40, 90, 200), -1, aa)
