@@ -47,7 +47,7 @@ from tqdm import tqdm
 from .common import peer_figure, peer_skipped, row
 
 TITLE = "Exploration throughput (mapping, planners, ExploreRooms-v0)"
-TARGETS = {"grid": 2000.0, "cloud": 10.0, "cloud_dec4": 20.0, "frontier_ms": 50.0, "pomdp_s": 0.25, "env": 2000.0,
+TARGETS = {"grid": 2000.0, "cloud": 10.0, "cloud_dec4": 20.0, "frontier_ms": 50.0, "pomdp_ms": 250.0, "env": 2000.0,
            "env_map": 500.0}
 DEFAULTS = {"runs": 5, "explore_scans": 400, "explore_cloud_reps": 5, "explore_frontier_reps": 10,
             "explore_pomdp_reps": 5, "explore_env_steps": 2000}
@@ -276,9 +276,9 @@ def task_pomdp(s: dict[str, Any], reps) -> list[dict[str, Any]]:
         t0 = time.perf_counter()
         for _ in range(n):
             planner.plan(prob, pose, rng)
-        values.append((time.perf_counter() - t0) / n)
+        values.append(1e3 * (time.perf_counter() - t0) / n)
     return [row("pomdp_plan", "PartialMapSimulation.plan (N 10, H 3 x 1 s, I 5), the same 400 x 400 grid",
-                "s/decision", values, higher_is_better=False, target=("<=", TARGETS["pomdp_s"]), calls_per_run=n)]
+                "ms/decision", values, higher_is_better=False, target=("<=", TARGETS["pomdp_ms"]), calls_per_run=n)]
 
 
 # (name for the progress bar, task): each task returns its rows; add new rows as new tasks here
@@ -319,7 +319,11 @@ def run(s: dict[str, Any], bar: tqdm) -> tuple[list[dict[str, Any]], dict[str, A
              "its figure includes the numpy -> open3d conversion; for the voxel + normals row the cloud is moved so "
              "that open3d's voxel grid (from the cloud's minimum - voxel / 2) and navzoo's (from the world origin) "
              "coincide",
-             "frontier: a deterministic synthetic grid (four rooms with 1 m doors, 7 m known around the robot)",
+             "frontier and POMDP: a deterministic synthetic grid (four rooms with 1 m doors, 7 m known around the "
+             "robot; for the POMDP free 0.12, occupied 0.97, unknown 0.5); env: turning on the spot and creeping "
+             "forward in a seeded 10 m rooms layout, no collision, every step's rays cast",
              f"design targets (issue 57): grid >= {TARGETS['grid']:,.0f} scans/s, pipeline >= {TARGETS['cloud']:g} Hz "
-             f"(>= {TARGETS['cloud_dec4']:g} Hz at decimation 4), frontier decision <= {TARGETS['frontier_ms']:g} ms"]
+             f"(>= {TARGETS['cloud_dec4']:g} Hz at decimation 4), frontier decision <= {TARGETS['frontier_ms']:g} ms, "
+             f"POMDP decision <= {TARGETS['pomdp_ms']:g} ms, env >= {TARGETS['env']:,.0f} steps/s and >= "
+             f"{TARGETS['env_map']:,.0f} with ExplorationMap"]
     return rows, extra, notes

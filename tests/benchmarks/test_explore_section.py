@@ -11,7 +11,8 @@ from . import test_throughput_script as base
 EXPLORE_ROWS = {"grid_update", "cloud_pipeline", "cloud_pipeline_dec4", "cloud_voxel_normals", "frontier_plan",
                 "pomdp_plan", "explore_env", "explore_env_map"}
 TARGETS = {"grid_update": (">=", 2000.0), "cloud_pipeline": (">=", 10.0), "cloud_pipeline_dec4": (">=", 20.0),
-           "frontier_plan": ("<=", 50.0)}
+           "frontier_plan": ("<=", 50.0), "pomdp_plan": ("<=", 250.0), "explore_env": (">=", 2000.0),
+           "explore_env_map": (">=", 500.0)}
 
 
 @pytest.fixture

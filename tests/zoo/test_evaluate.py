@@ -20,7 +20,7 @@ def test_nav_paper_suite_matches_the_paper():
     assert grid == {(n, v) for n in (4, 6, 8, 14) for v in (0.3, 1.5)}
     seeds = [s for i in range(8) for s in suite.seeds(i)]
     assert len(set(seeds)) == 800 and min(seeds) >= EVAL_SEED_BASE  # disjoint from training seeds
-    with pytest.raises(ValueError, match="available suites: nav_paper"):
+    with pytest.raises(ValueError, match="available suites: .*nav_paper"):
         get_suite("nav_papr")
 
 
