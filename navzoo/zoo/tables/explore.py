@@ -38,6 +38,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+from scipy import ndimage
 
 from navzoo.zoo.provenance import is_dirty
 from navzoo.zoo.results import RESULTS_DIR, OnError, load_checked, result_path
@@ -424,7 +425,8 @@ def plot_curves(runs: dict[str, dict], path: Path, points: int = 200) -> Path:
 
 def plot_maps(maps: list[tuple[str, np.ndarray, np.ndarray]], path: Path, resolution: float | None = None) -> Path:
     """Side by side, per ``(title, ground_truth, map_tristate)``: the ground truth (occupied cells truthy) above
-    the built map (-1 unknown, 0 free, > 0 occupied), map cells that disagree with the truth in red."""
+    the built map (-1 unknown, 0 free, > 0 occupied), in red the known map cells whose state no ground-truth cell
+    within one cell shares (``wrappers.exploration.map_accuracy``'s rule, so the titles' accuracy is the table's)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -442,13 +444,16 @@ def plot_maps(maps: list[tuple[str, np.ndarray, np.ndarray]], path: Path, resolu
                              "2-D shape")
         occupied = tri > 0
         code = np.where(tri < 0, 0, np.where(occupied, 2, 1))
-        code[(tri >= 0) & (occupied != truth)] = 3
+        near_free = ndimage.binary_dilation(~truth, structure=np.ones((3, 3), bool))
+        near_wall = ndimage.binary_dilation(truth, structure=np.ones((3, 3), bool))
+        right = ((tri == 0) & near_free) | (occupied & near_wall)  # the map_accuracy rule: one-cell tolerance
+        known = tri >= 0
+        code[known & ~right] = 3
         extent = None if resolution is None else (0, truth.shape[1] * resolution, 0, truth.shape[0] * resolution)
         axes[0, j].imshow(np.where(truth, 2, 1), cmap=cmap, vmin=0, vmax=3, origin="lower", extent=extent,
                           interpolation="nearest")
         axes[1, j].imshow(code, cmap=cmap, vmin=0, vmax=3, origin="lower", extent=extent, interpolation="nearest")
-        known = tri >= 0
-        acc = float((occupied == truth)[known].mean()) if known.any() else math.nan
+        acc = float(right[known].mean()) if known.any() else math.nan
         axes[0, j].set_title(f"{title}: ground truth", fontsize=9)
         axes[1, j].set_title(f"map (accuracy {_fmt(acc, 3)} of known cells)", fontsize=9)
     fig.tight_layout()
