@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 import time
 import zlib
+from abc import ABC, abstractmethod
 
 import numpy as np
 
@@ -84,7 +85,7 @@ def _starting(episode_start) -> bool:
     return episode_start is None or bool(np.asarray(episode_start).ravel()[0])
 
 
-class _Explorer:
+class _Explorer(ABC):
     """Shared parts: the frame, the twist-to-action map, the start spin, the clock."""
 
     def __init__(self, spec: dict, spin: bool = True):
@@ -197,10 +198,11 @@ class _Explorer:
         self.t += self.dt
         return self.action(v, w), state
 
-    def _twist(self, observation, pose) -> tuple[float, float]:  # pragma: no cover - abstract
-        raise NotImplementedError
+    @abstractmethod
+    def _twist(self, observation, pose) -> tuple[float, float]:
+        """The (v, w) of this step once the start spin is over and exploration is not done."""
 
-    def _blocked(self) -> None:
+    def _blocked(self) -> None:  # noqa: B027 - a hook: nothing to do unless the explorer plans
         """Called when a forward command was stopped by a blind beam ahead (replan at the next step)."""
 
 

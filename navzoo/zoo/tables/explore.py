@@ -43,6 +43,7 @@ from scipy import ndimage
 from navzoo.zoo.provenance import is_dirty
 from navzoo.zoo.results import RESULTS_DIR, OnError, load_checked, result_path
 from navzoo.zoo.tables.output import save_figure, write_table
+from navzoo.zoo.tables.stats import fmt_difference
 from navzoo.zoo.tables.suites import DIRTY
 
 __all__ = ["SUITE", "AGENTS", "LEVELS", "COMPARISONS", "REPS", "BOOTSTRAP_SEED", "TARGET_SUCCESS",
@@ -192,14 +193,7 @@ def _mq(values, nd: int = 1) -> str:
     return "-" if n == 0 else f"{med:.{nd}f} ({q1:.{nd}f}–{q3:.{nd}f})"
 
 
-def _ci(x: tuple, nd: int = 2) -> str:
-    mean, low, high, n = x
-    if n == 0:
-        return "-"
-    if not math.isfinite(low):
-        return f"{mean:+.{nd}f}"
-    mark = "**" if low > 0 or high < 0 else ""  # the interval excludes 0
-    return f"{mark}{mean:+.{nd}f} [{low:+.{nd}f}, {high:+.{nd}f}]{mark}"
+_ci = fmt_difference  # stats.fmt_difference
 
 
 def _success(records: list[dict]) -> tuple[int, int]:

@@ -49,6 +49,7 @@ from navzoo.zoo.slam_benchmark import (
     read_job,
 )
 from navzoo.zoo.tables.output import save_figure, write_table
+from navzoo.zoo.tables.stats import fmt_difference
 from navzoo.zoo.tables.suites import DIRTY
 
 __all__ = ["load", "paired_interval", "grid_table", "particle_table", "ablation_table", "weighting_table",
@@ -128,14 +129,7 @@ def _fmt(x: float, nd: int) -> str:
     return "-" if x is None or not math.isfinite(x) else f"{x:.{nd}f}"
 
 
-def _diff(x: tuple, nd: int) -> str:
-    mean, low, high, n = x
-    if n == 0:
-        return "-"
-    if not math.isfinite(low):
-        return f"{mean:+.{nd}f}"
-    mark = "**" if low > 0 or high < 0 else ""  # the interval excludes 0
-    return f"{mark}{mean:+.{nd}f} [{low:+.{nd}f}, {high:+.{nd}f}]{mark}"
+_diff = fmt_difference  # stats.fmt_difference
 
 
 def _means(s: dict[int, dict]) -> list[str]:

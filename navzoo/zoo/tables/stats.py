@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-__all__ = ["wilson", "pooled_rate", "iqm", "bootstrap_interval", "fmt_interval"]
+__all__ = ["wilson", "pooled_rate", "iqm", "bootstrap_interval", "fmt_interval", "fmt_difference"]
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -59,3 +59,15 @@ def bootstrap_interval(scores: np.ndarray, aggregate, reps: int, seed: int) -> t
 def fmt_interval(value: tuple[float, float, float] | None) -> str:
     """``0.85 [0.81, 0.88]``, or ``-`` for no value."""
     return "-" if value is None else f"{value[0]:.2f} [{value[1]:.2f}, {value[2]:.2f}]"
+
+
+def fmt_difference(x: tuple, nd: int = 2) -> str:
+    """A paired difference ``(mean, low, high, n)`` as ``+1.23 [+0.45, +2.01]``, bold when the interval
+    excludes 0; ``-`` without pairs, the mean alone when the interval is undefined (one pair)."""
+    mean, low, high, n = x
+    if n == 0:
+        return "-"
+    if not math.isfinite(low):
+        return f"{mean:+.{nd}f}"
+    mark = "**" if low > 0 or high < 0 else ""  # the interval excludes 0
+    return f"{mark}{mean:+.{nd}f} [{low:+.{nd}f}, {high:+.{nd}f}]{mark}"
