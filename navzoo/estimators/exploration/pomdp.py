@@ -426,24 +426,31 @@ def _collides(occ, x, y, ox, oy, res, rg):
     return False
 
 
-def _path(occ, ox, oy, res, x, y, th, controls, spe, dt, rg, path):
-    """Integrate the sequence at ``dt`` into ``path`` (n_steps + 1, 3); returns the index of the last
-    collision-free pose."""
-    He = controls.shape[0]
-    n_steps = He * spe
-    path[0, 0] = x
-    path[0, 1] = y
-    path[0, 2] = th
-    for s in range(n_steps):
-        k = s // spe
-        x1, y1, th1 = _arc(x, y, th, float(controls[k, 0]), float(controls[k, 1]), dt)
-        if _collides(occ, x1, y1, ox, oy, res, rg):
-            return s
-        x, y, th = x1, y1, th1
-        path[s + 1, 0] = x
-        path[s + 1, 1] = y
-        path[s + 1, 2] = th
-    return n_steps
+def _make_path(arc, collides):
+    """The sequence integrator on the given arc and collision functions (plain, or their numba builds)."""
+
+    def path_of(occ, ox, oy, res, x, y, th, controls, spe, dt, rg, path):
+        """Integrate the sequence at ``dt`` into ``path`` (n_steps + 1, 3); returns the index of the last
+        collision-free pose."""
+        n_steps = controls.shape[0] * spe
+        path[0, 0] = x
+        path[0, 1] = y
+        path[0, 2] = th
+        for s in range(n_steps):
+            k = s // spe
+            x1, y1, th1 = arc(x, y, th, float(controls[k, 0]), float(controls[k, 1]), dt)
+            if collides(occ, x1, y1, ox, oy, res, rg):
+                return s
+            x, y, th = x1, y1, th1
+            path[s + 1, 0] = x
+            path[s + 1, 1] = y
+            path[s + 1, 2] = th
+        return n_steps
+
+    return path_of
+
+
+_path = _make_path(_arc, _collides)
 
 
 def _obs_pose(path, controls, spe, dt, n_steps, n_obs, j):
@@ -462,22 +469,7 @@ if HAVE_NUMBA:
     _arc_nb = numba.njit(cache=True)(_arc)
     _collides_nb = numba.njit(cache=True)(_collides)
 
-    @numba.njit(cache=True)
-    def _path_nb(occ, ox, oy, res, x, y, th, controls, spe, dt, rg, path):  # pragma: no cover - compiled
-        n_steps = controls.shape[0] * spe
-        path[0, 0] = x
-        path[0, 1] = y
-        path[0, 2] = th
-        for s in range(n_steps):
-            k = s // spe
-            x1, y1, th1 = _arc_nb(x, y, th, controls[k, 0], controls[k, 1], dt)
-            if _collides_nb(occ, x1, y1, ox, oy, res, rg):
-                return s
-            x, y, th = x1, y1, th1
-            path[s + 1, 0] = x
-            path[s + 1, 1] = y
-            path[s + 1, 2] = th
-        return n_steps
+    _path_nb = numba.njit(_make_path(_arc_nb, _collides_nb))
 
     @numba.njit(cache=True)
     def _rollouts_numba(occ, ent, ox, oy, res, pose, U, spe, dt, n_obs, beams, rmin, rmax, rg,
