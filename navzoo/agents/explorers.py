@@ -11,14 +11,17 @@ action ``(2 v / v_max - 1, w / w_max)``.
 a 360 deg spin on the spot at the start; replanning every ``replan_period`` = 1 s of simulated
 time (explore_lite's ``planner_frequency`` 1 Hz) with hysteresis: the current goal is kept
 while its frontier is still a frontier and the new best costs no less than the current goal's
-remaining cost minus ``hysteresis`` (1 m; ours); a goal is blacklisted after
+remaining cost minus ``hysteresis`` (1 m; ours), and a kept goal's path is planned again on
+the current map (a goal kept on a path planned on an older map runs into walls seen since;
+move_base replans the path to its goal too); a goal is blacklisted after
 ``progress_timeout`` = 30 s without the distance to it shrinking by 0.1 m (explore_lite's
-``progress_timeout``), on a planning failure (no path to it), or on an arrival that does not
-clear it (the robot turns to face the frontier, and if the next plan still picks it, it is
-blacklisted). Paths cross unknown cells (navfn's ``allow_unknown``, on by default in ROS) and
-keep ``robot_radius`` + ``safety_margin`` (0.1 m, ours) from occupied cells. A shared
-``PurePursuit`` follows them. When no reachable frontier is left the explorer stops
-(``done``) and holds still.
+``progress_timeout``), on a planning failure (no path to it, also for a kept goal), or on an
+arrival that does not clear it (the robot turns to face the frontier, and if the next plan
+still picks it, it is blacklisted). Paths cross unknown cells (navfn's ``allow_unknown``, on by default in ROS) and
+keep ``robot_radius`` + ``safety_margin`` (0.1 m, ours) from occupied cells and carry the
+planner's inflation cost (weight ``INFLATION_WEIGHT`` = 4, navfn's ratio), so they pass doors
+near their middle. A shared ``PurePursuit`` follows them. When no reachable frontier is left
+the explorer stops (``done``) and holds still.
 
 ``PomdpExplorer`` (the paper's planner, ``estimators.exploration.PartialMapSimulation``): the
 same start spin; then a partial-map-simulation decision on the current map gives the best
@@ -54,6 +57,9 @@ EXPLORER_KINDS = ("frontier", "pomdp", "random_walk")
 
 #: clearance (m) beyond the robot radius that planned paths and rollouts keep from occupied cells (ours)
 SAFETY_MARGIN = 0.1
+
+#: weight of the inflation cost on planned paths (FrontierPlanner's module docstring: navfn's ratio)
+INFLATION_WEIGHT = 4.0
 
 #: the probabilities ExplorationMap's grid clamps to: what one simulated observation leaves in a free /
 #: occupied cell of the POMDP's rollouts (so a fully known map has no information left to gain)
@@ -211,7 +217,8 @@ class FrontierExplorer(_Explorer):
 
     def __init__(self, spec: dict, replan_period: float = 1.0, progress_timeout: float = 30.0,
                  hysteresis: float = 1.0, safety_margin: float = SAFETY_MARGIN, spin: bool = True,
-                 potential_scale: float = 3.0, gain_scale: float = 1.0, min_frontier_size: float = 0.75):
+                 potential_scale: float = 3.0, gain_scale: float = 1.0, min_frontier_size: float = 0.75,
+                 inflation_weight: float = INFLATION_WEIGHT):
         for name, value in (("replan_period", replan_period), ("progress_timeout", progress_timeout),
                             ("hysteresis", hysteresis), ("safety_margin", safety_margin)):
             number = isinstance(value, (int, float)) and not isinstance(value, bool)
@@ -221,7 +228,7 @@ class FrontierExplorer(_Explorer):
                                        robot_radius=spec["robot_radius"] + safety_margin,
                                        potential_scale=potential_scale, gain_scale=gain_scale,
                                        min_frontier_size=min_frontier_size, allow_unknown=True,
-                                       target="centroid")
+                                       target="centroid", inflation_weight=inflation_weight)
         self.follower = PurePursuit(v_max=spec["v_max"], w_max=spec["w_max"])
         self.replan_period, self.progress_timeout, self.hysteresis = replan_period, progress_timeout, hysteresis
         super().__init__(spec, spin)
@@ -241,13 +248,6 @@ class FrontierExplorer(_Explorer):
         cells = self.goal.frontier.cells
         return bool(frontier_mask(tri)[cells[:, 0], cells[:, 1]].any())
 
-    def _remaining_cost(self, pose) -> float:
-        pts = self._path_xy
-        d = np.hypot(pts[:, 0] - pose[0], pts[:, 1] - pose[1])
-        k = int(np.argmin(d))
-        rest = d[k] + float(np.hypot(*np.diff(pts[k:], axis=0).T).sum()) if k < len(pts) - 1 else d[k]
-        return self.planner.potential_scale * rest - self.planner.gain_scale * self.goal.frontier.size
-
     def _blacklist_goal(self) -> None:
         if self.goal is not None:
             self.blacklist.append(np.asarray(self.goal.goal, dtype=float))
@@ -255,10 +255,12 @@ class FrontierExplorer(_Explorer):
 
     def _adopt(self, plan) -> None:
         self.goal = plan
-        self._path_xy = np.array([self.planner.world_of(c) for c in plan.path]) if len(plan.path) else \
-            np.asarray(plan.goal, dtype=float)[None]
+        self._path_xy = self._world_path(plan.path) if len(plan.path) else np.asarray(plan.goal, dtype=float)[None]
         self._best_dist, self._progress_t = math.inf, self.t
         self._arrived = False
+
+    def _world_path(self, cells) -> np.ndarray:
+        return self.planner.world_of(np.asarray(cells).T).T
 
     def replan(self, tri, pose) -> None:
         """One planning round (1 Hz): choose, keep or blacklist the goal."""
@@ -276,9 +278,17 @@ class FrontierExplorer(_Explorer):
                 self._blacklist_goal()
                 self.replan(tri, pose)
                 return
-            if not self._arrived and self._frontier_alive(tri) and not same \
-                    and plan.cost >= self._remaining_cost(pose) - self.hysteresis:
-                return  # hysteresis: keep the current goal
+            if not self._arrived and self._frontier_alive(tri) and not same:
+                # the current goal's path and cost on the current map (the map has grown since)
+                route = self.planner.path_to(tri, pose[:2], self.goal.cell)
+                if route is None:
+                    self._blacklist_goal()  # no longer reachable: a planning failure
+                else:
+                    p = self.planner
+                    remaining = p.potential_scale * route[1] - p.gain_scale * self.goal.frontier.size
+                    if plan.cost >= remaining - self.hysteresis:  # hysteresis: keep the current goal
+                        self._path_xy = self._world_path(route[0])
+                        return
         self._adopt(plan)
 
     def _blocked(self) -> None:

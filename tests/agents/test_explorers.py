@@ -164,6 +164,49 @@ def test_frontier_explorer_stops_when_the_map_is_known():
     assert not ex.done
 
 
+def _two_door_room(spec):
+    """The tri-state grid of the spec's frame: a free room x 0.5-5.5, y 0.5-3.5 walled, with 1 m
+    openings in the middle of its left (B) and right (A) walls to small unknown pockets (all else
+    is occupied, so no path leaves the room)."""
+    H, W = spec["shape"]
+    res, (x0, y0) = spec["resolution"], spec["origin"]
+    xc, yc = x0 + (np.arange(W) + 0.5) * res, y0 + (np.arange(H) + 0.5) * res
+    X, Y = np.meshgrid(xc, yc)
+    tri = np.full((H, W), 1, dtype=np.int8)
+    tri[(np.abs(Y - 2.0) < 0.5) & (((X > 5.4) & (X < 5.8)) | ((X > 0.2) & (X < 0.6)))] = -1
+    tri[(X > 0.5) & (X < 5.5) & (Y > 0.5) & (Y < 3.5)] = 0
+    wall = ((np.abs(X - 0.5) < res) | (np.abs(X - 5.5) < res)) & (Y > 0.45) & (Y < 3.55)
+    wall |= ((np.abs(Y - 0.5) < res) | (np.abs(Y - 3.5) < res)) & (X > 0.45) & (X < 5.55)
+    tri[wall & ~(np.abs(Y - 2.0) < 0.5)] = 1
+    return tri, X, Y
+
+
+def test_a_kept_goal_is_replanned_on_the_current_map_or_blacklisted_when_cut_off():
+    ex = FrontierExplorer.from_env(wrapped(), hysteresis=1e6)  # always keep a goal whose frontier lives
+    tri, X, Y = _two_door_room(ex.spec)
+    ex.replan(tri, np.array([4.0, 2.0, 0.0]))
+    a = ex.goal
+    assert a.goal[0] > 5.0  # the right opening, the nearer one
+    # the robot moves near the left opening (now the best frontier) and a pillar appears on the old path
+    tri2 = tri.copy()
+    pillar = (np.abs(X - 3.0) < 0.3) & (np.abs(Y - 2.0) < 0.6)
+    tri2[pillar] = 1
+    pose = np.array([1.5, 2.0, 0.0])
+    assert ex.planner.plan(tri2, pose[:2]).goal[0] < 1.0  # the best is now the left opening
+    ex.replan(tri2, pose)
+    assert ex.goal is a  # kept (hysteresis) ...
+    fresh, _ = ex.planner.path_to(tri2, pose[:2], a.cell)
+    np.testing.assert_allclose(ex._path_xy, ex.planner.world_of(fresh.T).T)  # ... on a path planned now
+    gap = np.hypot(ex._path_xy[:, None, 0] - X[pillar][None], ex._path_xy[:, None, 1] - Y[pillar][None]).min()
+    assert gap > ex.planner.robot_radius
+    # a wall across the room cuts the kept goal off while its frontier is still a frontier: blacklisted
+    tri3 = tri2.copy()
+    tri3[(np.abs(X - 4.5) < 0.05) & (Y > 0.5) & (Y < 3.5)] = 1
+    ex.replan(tri3, pose)
+    assert ex.goal.goal[0] < 1.0 and len(ex.blacklist) == 1
+    assert np.hypot(*(ex.blacklist[0] - a.goal)) < 1e-9
+
+
 def test_frontier_explorer_checks_its_arguments():
     env = wrapped()
     for kwargs in ({"replan_period": -1.0}, {"progress_timeout": math.nan}, {"hysteresis": True}):

@@ -13,6 +13,7 @@ from .frontier import (
     Frontier,
     FrontierGoal,
     FrontierPlanner,
+    clearance,
     frontier_clusters,
     frontier_mask,
     grid_distances,
@@ -21,5 +22,5 @@ from .frontier import (
 from .pomdp import DepthWedges, PartialMapSimulation, PomdpDecision, Rollout
 
 __all__ = ["FREE", "OCCUPIED", "UNKNOWN", "Frontier", "FrontierGoal", "FrontierPlanner", "PurePursuit", "Twist",
-           "frontier_clusters", "frontier_mask", "grid_distances", "traversable",
+           "frontier_clusters", "frontier_mask", "grid_distances", "traversable", "clearance",
            "DepthWedges", "PartialMapSimulation", "PomdpDecision", "Rollout"]

@@ -14,13 +14,21 @@ resolution``. What this module computes, each step vectorised over the grid:
 * ``grid_distances``: path lengths in metres from the robot's cell over the traversable
   cells, 8-connected (steps of 1 and sqrt 2 cells; a diagonal step needs both cells beside it
   traversable, so no path cuts a corner), by a numba Dijkstra with a binary heap;
-  ``backend="scipy"`` runs ``scipy.sparse.csgraph.dijkstra`` on the same graph;
+  ``backend="scipy"`` runs ``scipy.sparse.csgraph.dijkstra`` on the same graph; an optional
+  per-cell ``cell_cost`` (>= 1) weighs a step by the mean of its two cells' costs;
+* inflation cost (costmap_2d's inflation layer, navfn's use of it; off unless
+  ``inflation_weight`` > 0): a traversable cell at clearance ``d`` from the nearest occupied
+  cell, with ``d < inflation_radius`` (ROS's default 0.55 m), costs ``1 + inflation_weight
+  exp(-cost_scaling (d - robot_radius))`` per metre (ROS 1's ``cost_scaling_factor`` 10; a
+  weight of 4 is about navfn's neutral cost 50 against 0.8 x the inscribed cost 253), so paths
+  keep to the middle of doors and corridors instead of grazing the inflation band;
 * ``FrontierPlanner.plan``: every reachable frontier's path length (to the traversable cell
   next to it that is nearest along the grid), its cost ``potential_scale * path - gain_scale *
   size`` with explore_lite's scales 3 and 1 (both terms in metres, as the issue asks; the
   ROS package measures distance to the frontier in a straight line), the cheapest one not
   blacklisted; its goal is that traversable cell, the path length is the grid path to it,
-  and its path the cells from the robot to it.
+  and its path the cells from the robot to it. With an inflation cost, "path length" is the
+  weighted length (navfn's potential), in metres where the cost is 1.
   ``None`` when no reachable frontier is left (exploration done, no exception).
   ``target="centroid"`` (explore_lite's goal point, the frontier's centroid): the goal is the
   reachable cell nearest the centroid instead, the cost uses the path to it, and a frontier is
@@ -46,7 +54,7 @@ from scipy import ndimage
 from navzoo.core.raycast import HAVE_NUMBA
 
 __all__ = ["FREE", "UNKNOWN", "OCCUPIED", "Frontier", "FrontierGoal", "FrontierPlanner", "frontier_mask",
-           "frontier_clusters", "traversable", "grid_distances"]
+           "frontier_clusters", "traversable", "clearance", "grid_distances"]
 
 FREE, UNKNOWN, OCCUPIED = 0, -1, 1
 _SQRT2 = math.sqrt(2.0)
@@ -111,23 +119,38 @@ def traversable(grid, resolution: float, robot_radius: float, allow_unknown: boo
     if not (isinstance(robot_radius, (int, float)) and robot_radius >= 0.0):
         raise ValueError(f"robot_radius={robot_radius!r} must be a number >= 0")
     g = _tri_state(grid)
-    occupied = g == OCCUPIED
     open_ = g != OCCUPIED if allow_unknown else g == FREE
+    return open_ & (clearance(g, resolution) > robot_radius)
+
+
+def clearance(grid, resolution: float) -> np.ndarray:
+    """Distance (m) from each cell's centre to the nearest occupied cell's centre (inf without any)."""
+    occupied = _tri_state(grid) == OCCUPIED
     if not occupied.any():
-        return open_
-    clearance = ndimage.distance_transform_edt(~occupied) * resolution
-    return open_ & (clearance > robot_radius)
+        return np.full(occupied.shape, np.inf)
+    return ndimage.distance_transform_edt(~occupied) * resolution
 
 
-def grid_distances(passable, start, resolution: float, backend: str = "numba") -> tuple[np.ndarray, np.ndarray]:
+def grid_distances(passable, start, resolution: float, backend: str = "numba",
+                   cell_cost=None) -> tuple[np.ndarray, np.ndarray]:
     """``(dist, pred)``: path length (m) from ``start`` (row, col) to every cell over the
     ``passable`` cells (``inf`` where unreachable), and each cell's predecessor as a flat
-    index (-1 for the start and unreached cells). 8-connected without corner cutting."""
+    index (-1 for the start and unreached cells). 8-connected without corner cutting.
+    ``cell_cost`` (same shape, finite, >= 1): a step costs its length times the mean of its
+    two cells' costs."""
     if backend not in ("numba", "scipy"):
         raise ValueError(f"backend={backend!r} is not one of ['numba', 'scipy']")
     trav = np.ascontiguousarray(passable, dtype=bool)
     if trav.ndim != 2:
         raise ValueError(f"passable must be 2-D, got shape {trav.shape}")
+    if cell_cost is None:
+        cost = np.ones(trav.shape)
+    else:
+        cost = np.ascontiguousarray(cell_cost, dtype=np.float64)
+        if cost.shape != trav.shape:
+            raise ValueError(f"cell_cost has shape {cost.shape}, the grid {trav.shape}")
+        if not (np.isfinite(cost).all() and cost.min() >= 1.0):
+            raise ValueError(f"cell_cost must be finite and >= 1, got min {np.nanmin(cost)}, max {np.nanmax(cost)}")
     r, c = (int(v) for v in start)
     H, W = trav.shape
     if not (0 <= r < H and 0 <= c < W) or not trav[r, c]:
@@ -135,13 +158,14 @@ def grid_distances(passable, start, resolution: float, backend: str = "numba") -
     if backend == "numba" and HAVE_NUMBA:
         dist = np.empty((H, W))
         pred = np.empty((H, W), dtype=np.int64)
-        _dijkstra(trav, r, c, float(resolution), dist, pred)
+        _dijkstra(trav, cost, r, c, float(resolution), dist, pred)
         return dist, pred
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
 
-    src, dst, cost = _edges(trav, resolution)
-    graph = coo_matrix((cost, (src, dst)), shape=(H * W, H * W)).tocsr()
+    src, dst, step = _edges(trav, resolution)
+    weight = step * 0.5 * (cost.ravel()[src] + cost.ravel()[dst])
+    graph = coo_matrix((weight, (src, dst)), shape=(H * W, H * W)).tocsr()
     dist, pred = dijkstra(graph, indices=r * W + c, return_predecessors=True)
     pred = np.where(pred < 0, -1, pred).astype(np.int64)
     return dist.reshape(H, W), pred.reshape(H, W)
@@ -192,10 +216,14 @@ class FrontierPlanner:
     blacklist_radius: float = 0.25  # 5 cells of 0.05 m
     allow_unknown: bool = False
     target: str = "nearest"
+    inflation_weight: float = 0.0
+    inflation_radius: float = 0.55
+    cost_scaling: float = 10.0
 
     def __post_init__(self) -> None:
         _positive(self.resolution, "resolution")
-        for name in ("robot_radius", "potential_scale", "gain_scale", "min_frontier_size", "blacklist_radius"):
+        for name in ("robot_radius", "potential_scale", "gain_scale", "min_frontier_size", "blacklist_radius",
+                     "inflation_weight", "inflation_radius", "cost_scaling"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0.0:
                 raise ValueError(f"{name}={value!r} must be a number >= 0")
@@ -220,11 +248,10 @@ class FrontierPlanner:
     def plan(self, grid, robot_xy, blacklist=()) -> FrontierGoal | None:
         """The cheapest reachable frontier not near a blacklisted goal, or None when none is left."""
         g = _tri_state(grid)
-        trav = traversable(g, self.resolution, self.robot_radius, self.allow_unknown)
-        start = self._start(trav, self.cell_of(robot_xy))
-        if start is None:
+        searched = self._search(g, robot_xy)
+        if searched is None:
             return None
-        dist, pred = grid_distances(trav, start, self.resolution)
+        dist, pred = searched
         H, W = g.shape
         # the path length to each cell's nearest passable 8-neighbour, plus the step
         best = np.full((H, W), np.inf)
@@ -267,11 +294,41 @@ class FrontierPlanner:
             return None
         cost, f, goal_flat, length = choice
         cell = (goal_flat // W, goal_flat % W)
-        path = [cell]
-        while pred[path[-1]] >= 0:
-            p = int(pred[path[-1]])
-            path.append((p // W, p % W))
-        return FrontierGoal(self.world_of(cell), cell, np.array(path[::-1]), length, float(cost), f, reachable)
+        return FrontierGoal(self.world_of(cell), cell, _walk(pred, cell), length, float(cost), f, reachable)
+
+    def path_to(self, grid, robot_xy, cell) -> tuple[np.ndarray, float] | None:
+        """The path (P, 2) of cells from the robot to ``cell`` (row, col) on this grid and its length
+        (the same search as ``plan``), or None when ``cell`` is not reachable on it."""
+        g = _tri_state(grid)
+        r, c = (int(v) for v in cell)
+        if not (0 <= r < g.shape[0] and 0 <= c < g.shape[1]):
+            raise ValueError(f"cell={tuple(cell)!r} lies off the {g.shape[0]} x {g.shape[1]} grid")
+        searched = self._search(g, robot_xy)
+        if searched is None or not np.isfinite(searched[0][r, c]):
+            return None
+        dist, pred = searched
+        return _walk(pred, (r, c)), float(dist[r, c])
+
+    def _search(self, g: np.ndarray, robot_xy):
+        """``grid_distances`` from the robot's cell over the traversable cells with the inflation
+        cost, or None when the robot has no traversable cell near it."""
+        gap = clearance(g, self.resolution)
+        open_ = g != OCCUPIED if self.allow_unknown else g == FREE
+        trav = open_ & (gap > self.robot_radius)
+        start = self._start(trav, self.cell_of(robot_xy))
+        if start is None:
+            return None
+        return grid_distances(trav, start, self.resolution, cell_cost=self.cell_cost(gap))
+
+    def cell_cost(self, gap) -> np.ndarray | None:
+        """The inflation cost per metre of each cell from its clearance ``gap`` (module docstring);
+        None when ``inflation_weight`` is 0."""
+        if not self.inflation_weight:
+            return None
+        gap = np.asarray(gap, dtype=float)
+        near = gap < self.inflation_radius
+        extra = self.inflation_weight * np.exp(-self.cost_scaling * np.clip(gap - self.robot_radius, 0.0, None))
+        return 1.0 + np.where(near, extra, 0.0)
 
     def _start(self, trav: np.ndarray, cell) -> tuple[int, int] | None:
         H, W = trav.shape
@@ -287,6 +344,16 @@ class FrontierPlanner:
         return int(rr[k]), int(cc[k])
 
 
+def _walk(pred: np.ndarray, cell) -> np.ndarray:
+    """The cells (P, 2) from the search's start to ``cell`` along the predecessors."""
+    W = pred.shape[1]
+    path = [tuple(cell)]
+    while pred[path[-1]] >= 0:
+        p = int(pred[path[-1]])
+        path.append((p // W, p % W))
+    return np.array(path[::-1])
+
+
 def _positive(value, name: str) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not (value > 0.0 and math.isfinite(value)):
         raise ValueError(f"{name}={value!r} must be a finite number > 0")
@@ -298,7 +365,7 @@ if HAVE_NUMBA:
     import numba
 
     @numba.njit(cache=True)
-    def _dijkstra(trav, sr, sc, res, dist, pred):  # pragma: no cover - compiled; tested against scipy
+    def _dijkstra(trav, cost, sr, sc, res, dist, pred):  # pragma: no cover - compiled; tested against scipy
         H, W = trav.shape
         dist[:, :] = np.inf
         pred[:, :] = -1
@@ -321,9 +388,9 @@ if HAVE_NUMBA:
                 if dr != 0 and dc != 0:
                     if not (trav[rr, c] and trav[r, cc]):
                         continue
-                    nd = d + diag
+                    nd = d + diag * 0.5 * (cost[r, c] + cost[rr, cc])
                 else:
-                    nd = d + res
+                    nd = d + res * 0.5 * (cost[r, c] + cost[rr, cc])
                 if nd < dist[rr, cc]:
                     dist[rr, cc] = nd
                     pred[rr, cc] = idx

@@ -13,6 +13,7 @@ from navzoo.estimators.exploration import (
     OCCUPIED,
     UNKNOWN,
     FrontierPlanner,
+    clearance,
     frontier_clusters,
     frontier_mask,
     grid_distances,
@@ -75,6 +76,84 @@ def test_numba_dijkstra_equals_scipy_on_the_same_graph(seed):
         length += 0.05 * math.hypot(cell[0] - prev[0], cell[1] - prev[1])
         cell = prev
     assert cell == start and length == pytest.approx(a[far])
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_weighted_dijkstra_equals_scipy_and_a_uniform_cost_scales_lengths(seed):
+    rng = np.random.default_rng(100 + seed)
+    trav = _random_passable(rng)
+    start = tuple(np.argwhere(trav)[rng.integers(trav.sum())])
+    cost = 1.0 + 3.0 * rng.random(trav.shape)
+    a, pa = grid_distances(trav, start, 0.05, cell_cost=cost)
+    b, _ = grid_distances(trav, start, 0.05, backend="scipy", cell_cost=cost)
+    np.testing.assert_allclose(a[np.isfinite(a)], b[np.isfinite(b)], rtol=1e-12)
+    # each step costs its length times the mean of its two cells' costs
+    H, W = trav.shape
+    far = tuple(np.unravel_index(np.argmax(np.where(np.isfinite(a), a, -1)), a.shape))
+    total, cell = 0.0, far
+    while pa[cell] >= 0:
+        prev = divmod(int(pa[cell]), W)
+        total += 0.05 * math.hypot(cell[0] - prev[0], cell[1] - prev[1]) * 0.5 * (cost[cell] + cost[prev])
+        cell = prev
+    assert total == pytest.approx(a[far])
+    plain, _ = grid_distances(trav, start, 0.05)
+    doubled, _ = grid_distances(trav, start, 0.05, cell_cost=np.full(trav.shape, 2.0))
+    np.testing.assert_allclose(doubled[np.isfinite(plain)], 2.0 * plain[np.isfinite(plain)], rtol=1e-12)
+
+
+def test_grid_distances_rejects_a_bad_cell_cost():
+    trav = np.ones((3, 3), dtype=bool)
+    with pytest.raises(ValueError, match="cell_cost has shape \\(2, 2\\)"):
+        grid_distances(trav, (0, 0), 0.1, cell_cost=np.ones((2, 2)))
+    with pytest.raises(ValueError, match="min 0.5"):
+        grid_distances(trav, (0, 0), 0.1, cell_cost=np.full((3, 3), 0.5))
+
+
+def _door_wall():
+    """A free 3 m x 3 m room (0.05 m cells) split by a wall along row 30 with a 0.8 m door at
+    cols 30-45 (x 1.5-2.3 m)."""
+    g = np.full((61, 61), F)
+    g[[0, -1], :] = X
+    g[:, [0, -1]] = X
+    g[30, :] = X
+    g[30, 30:46] = F
+    return g
+
+
+def test_inflation_cost_keeps_the_path_to_the_middle_of_a_door():
+    g = _door_wall()
+    start, goal = (10, 8), (50, 20)  # below left, above left: the shortest path hugs the left jamb
+    plain = FrontierPlanner(resolution=0.05, robot_radius=0.28)
+    weighted = FrontierPlanner(resolution=0.05, robot_radius=0.28, inflation_weight=4.0)
+    centre = 37.5  # the door's middle column
+    for planner in (plain, weighted):
+        path, length = planner.path_to(g, planner.world_of(start), goal)
+        assert tuple(path[0]) == start and tuple(path[-1]) == goal
+        assert length >= 0.05 * math.hypot(40, 15)
+    crossing = lambda planner: planner.path_to(g, planner.world_of(start), goal)[0]  # noqa: E731
+    col_plain = crossing(plain)[crossing(plain)[:, 0] == 30, 1]
+    col_weighted = crossing(weighted)[crossing(weighted)[:, 0] == 30, 1]
+    assert abs(col_weighted.mean() - centre) < 1.0 < abs(col_plain.mean() - centre)
+    # the cost per metre: 1 beyond the inflation radius, 1 + weight at the inscribed radius
+    gap = clearance(g, 0.05)
+    cost = weighted.cell_cost(gap)
+    assert cost[gap >= 0.55].min() == cost[gap >= 0.55].max() == 1.0
+    assert weighted.cell_cost(np.array([0.28]))[0] == pytest.approx(5.0)
+    assert weighted.cell_cost(np.array([0.38]))[0] == pytest.approx(1.0 + 4.0 * math.exp(-1.0))
+    assert plain.cell_cost(gap) is None
+
+
+def test_path_to_matches_the_plan_and_refuses_what_it_cannot_reach():
+    p = FrontierPlanner(resolution=0.1, robot_radius=0.1, min_frontier_size=0.2)
+    g = _corridor()
+    robot = p.world_of((10, 10))
+    plan = p.plan(g, robot)
+    path, length = p.path_to(g, robot, plan.cell)
+    np.testing.assert_array_equal(path, plan.path)
+    assert length == pytest.approx(plan.length)
+    assert p.path_to(g, robot, (0, 0)) is None  # unknown and cut off by the corridor's walls
+    with pytest.raises(ValueError, match="cell=\\(50, 0\\)"):
+        p.path_to(g, robot, (50, 0))
 
 
 def test_dijkstra_steps_and_no_corner_cutting():
