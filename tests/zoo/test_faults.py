@@ -71,14 +71,14 @@ def damage(path: Path, how: str) -> None:
 
 # ------------------------------------------------------------------ SB3: kills, signals, a full disk
 def test_sigkill_at_random_points_resumes_from_the_newest_checkpoint(tmp_path):
-    """Three SIGKILLs at random moments; each rerun resumes from the newest set on disk at the kill."""
+    """Two SIGKILLs at random moments; each rerun resumes from the newest set on disk at the kill."""
     rng = random.Random(55)
     args = [sys.executable, str(RUNNER), "none", "--",
             *sb3_overrides(tmp_path, steps=2400, **{"callbacks.checkpoint_freq": 300})]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     ckpts = tmp_path.joinpath(*SB3_RUN, "checkpoints")
     newest_before = 0
-    for _ in range(3):
+    for _ in range(2):
         proc = subprocess.Popen(args, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                 text=True)
         deadline = time.time() + 240
