@@ -119,8 +119,12 @@ def traversable(grid, resolution: float, robot_radius: float, allow_unknown: boo
     if not (isinstance(robot_radius, (int, float)) and robot_radius >= 0.0):
         raise ValueError(f"robot_radius={robot_radius!r} must be a number >= 0")
     g = _tri_state(grid)
+    return _passable(g, clearance(g, resolution), robot_radius, allow_unknown)
+
+
+def _passable(g: np.ndarray, gap: np.ndarray, robot_radius: float, allow_unknown: bool) -> np.ndarray:
     open_ = g != OCCUPIED if allow_unknown else g == FREE
-    return open_ & (clearance(g, resolution) > robot_radius)
+    return open_ & (gap > robot_radius)
 
 
 def clearance(grid, resolution: float) -> np.ndarray:
@@ -313,8 +317,7 @@ class FrontierPlanner:
         """``grid_distances`` from the robot's cell over the traversable cells with the inflation
         cost, or None when the robot has no traversable cell near it."""
         gap = clearance(g, self.resolution)
-        open_ = g != OCCUPIED if self.allow_unknown else g == FREE
-        trav = open_ & (gap > self.robot_radius)
+        trav = _passable(g, gap, self.robot_radius, self.allow_unknown)
         start = self._start(trav, self.cell_of(robot_xy))
         if start is None:
             return None

@@ -58,6 +58,20 @@ def _random_passable(rng, shape=(30, 40), p=0.75):
     return rng.random(shape) < p
 
 
+def _walk_back(dist, pred, res, cost=None):
+    """From the farthest reached cell back along ``pred``: (that cell, the summed step lengths, each
+    times the mean of its two cells' ``cost`` when given, the cell the walk ends at)."""
+    W = dist.shape[1]
+    far = tuple(np.unravel_index(np.argmax(np.where(np.isfinite(dist), dist, -1)), dist.shape))
+    total, cell = 0.0, far
+    while pred[cell] >= 0:
+        prev = divmod(int(pred[cell]), W)
+        weight = 1.0 if cost is None else 0.5 * (cost[cell] + cost[prev])
+        total += res * math.hypot(cell[0] - prev[0], cell[1] - prev[1]) * weight
+        cell = prev
+    return far, total, cell
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_numba_dijkstra_equals_scipy_on_the_same_graph(seed):
     rng = np.random.default_rng(seed)
@@ -68,14 +82,8 @@ def test_numba_dijkstra_equals_scipy_on_the_same_graph(seed):
     np.testing.assert_array_equal(np.isfinite(a), np.isfinite(b))
     np.testing.assert_allclose(a[np.isfinite(a)], b[np.isfinite(b)], rtol=1e-12)
     # the predecessors make paths of the stated length
-    H, W = trav.shape
-    far = tuple(np.unravel_index(np.argmax(np.where(np.isfinite(a), a, -1)), a.shape))
-    length, cell = 0.0, far
-    while pa[cell] >= 0:
-        prev = divmod(int(pa[cell]), W)
-        length += 0.05 * math.hypot(cell[0] - prev[0], cell[1] - prev[1])
-        cell = prev
-    assert cell == start and length == pytest.approx(a[far])
+    far, length, first = _walk_back(a, pa, 0.05)
+    assert first == start and length == pytest.approx(a[far])
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -88,14 +96,8 @@ def test_weighted_dijkstra_equals_scipy_and_a_uniform_cost_scales_lengths(seed):
     b, _ = grid_distances(trav, start, 0.05, backend="scipy", cell_cost=cost)
     np.testing.assert_allclose(a[np.isfinite(a)], b[np.isfinite(b)], rtol=1e-12)
     # each step costs its length times the mean of its two cells' costs
-    H, W = trav.shape
-    far = tuple(np.unravel_index(np.argmax(np.where(np.isfinite(a), a, -1)), a.shape))
-    total, cell = 0.0, far
-    while pa[cell] >= 0:
-        prev = divmod(int(pa[cell]), W)
-        total += 0.05 * math.hypot(cell[0] - prev[0], cell[1] - prev[1]) * 0.5 * (cost[cell] + cost[prev])
-        cell = prev
-    assert total == pytest.approx(a[far])
+    far, total, first = _walk_back(a, pa, 0.05, cost)
+    assert first == start and total == pytest.approx(a[far])
     plain, _ = grid_distances(trav, start, 0.05)
     doubled, _ = grid_distances(trav, start, 0.05, cell_cost=np.full(trav.shape, 2.0))
     np.testing.assert_allclose(doubled[np.isfinite(plain)], 2.0 * plain[np.isfinite(plain)], rtol=1e-12)
