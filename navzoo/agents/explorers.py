@@ -279,8 +279,9 @@ class FrontierExplorer(_Explorer):
                 self.replan(tri, pose)
                 return
             if not self._arrived and self._frontier_alive(tri) and not same:
-                # the current goal's path and cost on the current map (the map has grown since)
-                route = self.planner.path_to(tri, pose[:2], self.goal.cell)
+                # the current goal's path and cost on the current map (the map has grown since),
+                # read off the search this round's plan ran from the robot
+                route = plan.route(self.goal.cell)
                 if route is None:
                     self._blacklist_goal()  # no longer reachable: a planning failure
                 else:

@@ -195,7 +195,8 @@ def _edges(trav: np.ndarray, resolution: float):
 class FrontierGoal(NamedTuple):
     """What ``FrontierPlanner.plan`` returns: the ``goal`` (x, y) in metres and its ``cell``, the
     ``path`` (P, 2) of cells from the robot's to the goal, the path ``length`` (m), the ``cost``,
-    the ``frontier`` chosen, and how many frontiers were ``reachable``."""
+    the ``frontier`` chosen, and how many frontiers were ``reachable``; ``search`` holds the
+    search's ``(dist, pred)`` from the robot, so ``route`` reads other cells' paths off it."""
 
     goal: np.ndarray
     cell: tuple[int, int]
@@ -204,6 +205,12 @@ class FrontierGoal(NamedTuple):
     cost: float
     frontier: Frontier
     reachable: int
+    search: tuple[np.ndarray, np.ndarray] | None = None
+
+    def route(self, cell) -> tuple[np.ndarray, float] | None:
+        """The path (P, 2) of cells from the robot to ``cell`` (row, col) and its length in the
+        search that chose this goal, or None when the search did not reach ``cell``."""
+        return _route(self.search, cell)
 
 
 @dataclass(frozen=True)
@@ -298,7 +305,8 @@ class FrontierPlanner:
             return None
         cost, f, goal_flat, length = choice
         cell = (goal_flat // W, goal_flat % W)
-        return FrontierGoal(self.world_of(cell), cell, _walk(pred, cell), length, float(cost), f, reachable)
+        return FrontierGoal(self.world_of(cell), cell, _walk(pred, cell), length, float(cost), f, reachable,
+                            (dist, pred))
 
     def path_to(self, grid, robot_xy, cell) -> tuple[np.ndarray, float] | None:
         """The path (P, 2) of cells from the robot to ``cell`` (row, col) on this grid and its length
@@ -307,11 +315,7 @@ class FrontierPlanner:
         r, c = (int(v) for v in cell)
         if not (0 <= r < g.shape[0] and 0 <= c < g.shape[1]):
             raise ValueError(f"cell={tuple(cell)!r} lies off the {g.shape[0]} x {g.shape[1]} grid")
-        searched = self._search(g, robot_xy)
-        if searched is None or not np.isfinite(searched[0][r, c]):
-            return None
-        dist, pred = searched
-        return _walk(pred, (r, c)), float(dist[r, c])
+        return _route(self._search(g, robot_xy), (r, c))
 
     def _search(self, g: np.ndarray, robot_xy):
         """``grid_distances`` from the robot's cell over the traversable cells with the inflation
@@ -345,6 +349,17 @@ class FrontierPlanner:
         rr, cc = rr + max(0, r - reach), cc + max(0, c - reach)
         k = int(np.argmin((rr - r) ** 2 + (cc - c) ** 2))
         return int(rr[k]), int(cc[k])
+
+
+def _route(search, cell) -> tuple[np.ndarray, float] | None:
+    """(path, length) to ``cell`` in a ``(dist, pred)`` search, None when it is not reached."""
+    if search is None:
+        return None
+    dist, pred = search
+    r, c = (int(v) for v in cell)
+    if not (0 <= r < dist.shape[0] and 0 <= c < dist.shape[1]) or not np.isfinite(dist[r, c]):
+        return None
+    return _walk(pred, (r, c)), float(dist[r, c])
 
 
 def _walk(pred: np.ndarray, cell) -> np.ndarray:

@@ -153,6 +153,11 @@ def test_path_to_matches_the_plan_and_refuses_what_it_cannot_reach():
     path, length = p.path_to(g, robot, plan.cell)
     np.testing.assert_array_equal(path, plan.path)
     assert length == pytest.approx(plan.length)
+    far = p.plan(g, robot, blacklist=[plan.goal])  # the other end: its route in the first plan's search
+    via_plan, via_search = plan.route(far.cell), p.path_to(g, robot, far.cell)
+    np.testing.assert_array_equal(via_plan[0], via_search[0])
+    assert via_plan[1] == via_search[1]
+    assert plan.route((0, 0)) is None and plan.route((50, 0)) is None
     assert p.path_to(g, robot, (0, 0)) is None  # unknown and cut off by the corridor's walls
     with pytest.raises(ValueError, match="cell=\\(50, 0\\)"):
         p.path_to(g, robot, (50, 0))
